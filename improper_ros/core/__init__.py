@@ -1,0 +1,1 @@
+"""Pure numpy algorithms. Nothing below this package may import rclpy."""

@@ -1,0 +1,60 @@
+"""Critic features phi(s) for the linear value function V_w(s) = phi(s)^T w.
+
+All maps work on a batch of states (rows) at once, because the learner
+computes features once per critic or actor batch, not once per tick.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+FeatureMap = Callable[[np.ndarray], np.ndarray]
+
+FEATURE_KINDS = ("identity", "scaled", "quadratic", "bias")
+
+
+def _upper_triangle(states: np.ndarray) -> np.ndarray:
+    rows, cols = np.triu_indices(states.shape[1])
+    return states[:, rows] * states[:, cols]
+
+
+def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) -> FeatureMap:
+    """Build phi for states of size state_dim.
+
+    - identity: phi(s) = s (the paper's queue setting)
+    - scaled: phi(s) = s / scale
+    - bias: phi(s) = [s / scale, 1]
+    - quadratic: phi(s) = [upper triangle of x x^T, x, 1] with x = s / scale;
+      exact for the value of a linear system under a mixture of linear gains.
+    """
+    scale_arr = np.broadcast_to(np.asarray(scale, dtype=float), (state_dim,)).copy()
+    if np.any(scale_arr <= 0) or not np.all(np.isfinite(scale_arr)):
+        raise ValueError(f"feature_scale must be positive and finite, got {scale!r}")
+    if kind == "identity":
+        return lambda states: np.asarray(states, dtype=float)
+    if kind == "scaled":
+        return lambda states: np.asarray(states, dtype=float) / scale_arr
+    if kind == "bias":
+        def bias(states: np.ndarray) -> np.ndarray:
+            x = np.asarray(states, dtype=float) / scale_arr
+            return np.hstack([x, np.ones((x.shape[0], 1))])
+        return bias
+    if kind == "quadratic":
+        def quadratic(states: np.ndarray) -> np.ndarray:
+            x = np.asarray(states, dtype=float) / scale_arr
+            return np.hstack([_upper_triangle(x), x, np.ones((x.shape[0], 1))])
+        return quadratic
+    raise ValueError(f"unknown features {kind!r}; expected one of {', '.join(FEATURE_KINDS)}")
+
+
+def feature_dim(kind: str, state_dim: int) -> int:
+    """Length of phi(s) for the given kind."""
+    if kind in ("identity", "scaled"):
+        return state_dim
+    if kind == "bias":
+        return state_dim + 1
+    if kind == "quadratic":
+        return state_dim * (state_dim + 1) // 2 + state_dim + 1
+    raise ValueError(f"unknown features {kind!r}; expected one of {', '.join(FEATURE_KINDS)}")

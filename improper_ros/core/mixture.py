@@ -1,0 +1,60 @@
+"""The softmax mixture over M base controllers, pi_theta = softmax(theta).
+
+Symbols of the paper: theta (one weight per controller), pi_theta(m), the
+score psi_theta(m) = grad log pi_theta(m) = e_m - pi_theta and the Fisher
+information F(theta) = E_m[psi psi^T] = diag(pi) - pi pi^T.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def softmax(theta: np.ndarray) -> np.ndarray:
+    """Probabilities pi_theta; shifted by max(theta) so large weights cannot overflow."""
+    z = np.exp(theta - np.max(theta))
+    return z / z.sum()
+
+
+def restricted_probabilities(probs: np.ndarray, available: np.ndarray) -> np.ndarray:
+    """pi renormalised over the available (fresh) controllers; zeros elsewhere.
+
+    This is the softmax of theta restricted to the available set, so its score
+    is still e_m - p with p the restricted probabilities.
+    """
+    p = np.where(available, probs, 0.0)
+    total = p.sum()
+    if total <= 0.0:
+        raise ValueError("no controller is available")
+    return p / total
+
+
+def score(index: int, probs: np.ndarray) -> np.ndarray:
+    """psi(m) = e_m - pi: the gradient of log pi_theta(m) with respect to theta."""
+    psi = -np.asarray(probs, dtype=float).copy()
+    psi[index] += 1.0
+    return psi
+
+
+def fisher_information(probs: np.ndarray) -> np.ndarray:
+    """Exact F(theta) = diag(pi) - pi pi^T (the expectation of psi psi^T over m ~ pi)."""
+    p = np.asarray(probs, dtype=float)
+    return np.diag(p) - np.outer(p, p)
+
+
+def sample(probs: np.ndarray, uniform: float) -> int:
+    """Index m with P(m) = probs[m], from one uniform draw in [0, 1).
+
+    Taking the uniform as an argument keeps the caller's RNG the only source of
+    randomness, so a checkpointed RNG state replays the same choices.
+    """
+    cumulative = 0.0
+    last = 0
+    for index, p in enumerate(probs):
+        if p <= 0.0:
+            continue
+        cumulative += p
+        last = index
+        if uniform < cumulative:
+            return index
+    return last  # rounding left uniform above the total: take the last possible one

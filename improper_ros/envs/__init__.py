@@ -1,0 +1,1 @@
+"""Pure python simulators (no ROS): queueing networks, pybullet cartpole."""

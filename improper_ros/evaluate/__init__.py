@@ -1,0 +1,1 @@
+"""Offline evaluation of recorded runs: metrics, plots, reports."""

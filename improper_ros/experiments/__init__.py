@@ -1,0 +1,1 @@
+"""In-process reproductions of the paper's experiments (no ROS)."""

@@ -1,0 +1,1 @@
+"""Thin rclpy adapters: each node turns messages into calls on the core."""

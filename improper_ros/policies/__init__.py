@@ -1,0 +1,1 @@
+"""Base controllers as plain python: queue schedulers, LQR gains."""

@@ -1,0 +1,230 @@
+"""SPGE: Softmax PG with Gradient Estimation (appendix, 'Simulation Details').
+
+Symbols: theta (mixture weights), pi_theta = softmax(theta), eta learning rate,
+alpha perturbation radius, u^i ~ Unif(S^{M-1}) a random direction per run,
+theta_alpha = theta + alpha u^i, #runs directions per gradient estimate,
+#rollouts trajectories per direction, lt the last step index of a rollout
+(rewards r_0 .. r_lt, so lt + 1 of them), gamma discount, mr(i) the mean
+discounted return of run i. GradEst returns
+
+    GradValue = (1/#runs) sum_i mr(i) u^i M / alpha,
+
+an unbiased estimate of the gradient of the alpha-ball smoothing of V(theta)
+(for a quadratic V, of the gradient itself), and SPGE steps
+theta <- theta + eta * GradValue, optionally rescaled to norm
+gradient_norm (the paper's 10 / ||GradValue|| for the cartpole).
+
+Here the loop is an online state machine fed one transition at a time:
+probabilities() is pi_alpha of the current run, a rollout ends when observe()
+gets done=True or after lt + 1 rewards, and the update happens after
+#runs x #rollouts rollouts. An episodic caller should reset the simulator to
+s_0 ~ mu whenever `needs_reset` is True; a continuing caller may ignore it and
+the next rollout starts where the last one stopped.
+
+`antithetic=True` (off in the paper) pairs every direction u with -u and uses
+(mr(+u) - mr(-u)) u M / (2 alpha): still unbiased for a quadratic, with the
+return's common part cancelled, so far fewer rollouts are needed.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from improper_ros.core.mixture import softmax
+
+
+@dataclass
+class SPGEConfig:
+    """Defaults are the paper's cartpole/queue settings; see `fast()` for quicker ones."""
+
+    learning_rate: float = 1e-4  # eta
+    runs: int = 10  # #runs
+    rollouts: int = 10  # #rollouts
+    rollout_length: int = 30  # lt
+    discount: float = 0.9  # gamma
+    perturbation: float | None = None  # alpha; None means 1 / sqrt(#runs)
+    gradient_norm: float | None = None  # rescale GradValue to this norm (paper: 10)
+    antithetic: bool = False
+    theta_init: list[float] | None = None  # None: the paper's theta^1_m = 1
+
+    @classmethod
+    def fast(cls, **overrides: Any) -> SPGEConfig:
+        """Settings that learn the cartpole mixture in about 1e5 steps.
+
+        Longer, less discounted rollouts (lt 200, gamma 0.99) so a return sees a
+        fall that the paper's 30-step, gamma 0.9 horizon misses, antithetic
+        directions, and a normalised step of eta * 10 = 0.2 in theta-space.
+        """
+        settings: dict[str, Any] = dict(
+            learning_rate=0.02, runs=2, rollouts=4, rollout_length=200, discount=0.99,
+            perturbation=0.5, gradient_norm=10.0, antithetic=True,
+        )
+        settings.update(overrides)
+        return cls(**settings)
+
+    def alpha(self) -> float:
+        return self.perturbation if self.perturbation is not None else 1.0 / np.sqrt(self.runs)
+
+    def validate(self, num_controllers: int) -> None:
+        if self.learning_rate <= 0.0 or self.alpha() <= 0.0:
+            raise ValueError("learning_rate and perturbation must be positive")
+        if self.runs < 1 or self.rollouts < 1 or self.rollout_length < 0:
+            raise ValueError("runs and rollouts must be >= 1, rollout_length >= 0")
+        if not 0.0 <= self.discount <= 1.0:
+            raise ValueError(f"discount must be in [0, 1], got {self.discount}")
+        if self.gradient_norm is not None and self.gradient_norm <= 0.0:
+            raise ValueError("gradient_norm must be positive")
+        if self.theta_init is not None and len(self.theta_init) != num_controllers:
+            raise ValueError(f"theta_init needs {num_controllers} entries")
+
+
+def random_direction(rng: np.random.Generator, dim: int) -> np.ndarray:
+    """u ~ Unif(S^{dim-1}): a normalised standard normal vector."""
+    u = rng.standard_normal(dim)
+    return u / np.linalg.norm(u)
+
+
+def grad_value(run_means: np.ndarray, directions: np.ndarray, alpha: float) -> np.ndarray:
+    """GradValue = (1/#runs) sum_i mr(i) u^i M / alpha (one-sided GradEst)."""
+    num_controllers = directions.shape[1]
+    return (run_means[:, None] * directions).mean(axis=0) * num_controllers / alpha
+
+
+def grad_est(
+    theta: np.ndarray,
+    alpha: float,
+    runs: int,
+    value: Callable[[np.ndarray], float],
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """GradEst with value(theta_alpha) standing in for the mean of the rollouts."""
+    theta = np.asarray(theta, dtype=float)
+    directions = np.array([random_direction(rng, theta.size) for _ in range(runs)])
+    means = np.array([value(theta + alpha * u) for u in directions])
+    return grad_value(means, directions, alpha)
+
+
+@dataclass
+class SPGEState:
+    """Everything that must survive a restart."""
+
+    theta: list[float]
+    direction: list[float]
+    run: int = 0
+    sign: int = 1  # antithetic only: +1 rolls out theta + alpha u, -1 theta - alpha u
+    rollout: int = 0
+    rollout_return: float = 0.0
+    rollout_steps: int = 0
+    returns: list[float] = field(default_factory=list)  # this run's rollout returns
+    run_means: list[float] = field(default_factory=list)  # mr(i), or mr(+u) - mr(-u)
+    directions: list[list[float]] = field(default_factory=list)
+    plus_mean: float = 0.0
+    updates: int = 0
+    rollouts_done: int = 0
+    needs_reset: bool = True
+    rng: dict[str, Any] = field(default_factory=dict)
+
+
+class SPGE:
+    """SPGE as a Learner: rollouts under perturbed mixtures, one update per estimate."""
+
+    def __init__(self, config: SPGEConfig, num_controllers: int, seed: int = 0) -> None:
+        config.validate(num_controllers)
+        self.config = config
+        self.num_controllers = num_controllers
+        self.rng = np.random.default_rng(seed)
+        theta = np.ones(num_controllers) if config.theta_init is None else config.theta_init
+        self.state = SPGEState(
+            theta=[float(t) for t in theta],
+            direction=random_direction(self.rng, num_controllers).tolist(),
+        )
+
+    @property
+    def theta(self) -> np.ndarray:
+        return np.array(self.state.theta)
+
+    @property
+    def needs_reset(self) -> bool:
+        """True when the next transition should start a fresh episode from s_0 ~ mu."""
+        return self.state.needs_reset
+
+    def perturbed_theta(self) -> np.ndarray:
+        """theta_alpha of the rollout in progress."""
+        step = self.config.alpha() * self.state.sign * np.array(self.state.direction)
+        return self.theta + step
+
+    def probabilities(self) -> np.ndarray:
+        """pi_alpha = softmax(theta_alpha), the mixture being rolled out."""
+        return softmax(self.perturbed_theta())
+
+    def mixture(self) -> np.ndarray:
+        """pi_theta, the unperturbed mixture learned so far."""
+        return softmax(self.theta)
+
+    def observe(
+        self,
+        state: np.ndarray,
+        controller: int,
+        reward: float,
+        next_state: np.ndarray,
+        probs_used: np.ndarray | None = None,
+        done: bool = False,
+    ) -> None:
+        """Add gamma^j r_j to the rollout's return; close the rollout on done or at lt."""
+        s = self.state
+        s.needs_reset = False
+        s.rollout_return += self.config.discount ** s.rollout_steps * float(reward)
+        s.rollout_steps += 1
+        if done or s.rollout_steps > self.config.rollout_length:
+            self._close_rollout()
+
+    def _close_rollout(self) -> None:
+        s = self.state
+        s.returns.append(s.rollout_return)
+        s.rollout_return = 0.0
+        s.rollout_steps = 0
+        s.rollout += 1
+        s.rollouts_done += 1
+        s.needs_reset = True
+        if s.rollout < self.config.rollouts:
+            return
+        mean = float(np.mean(s.returns))
+        s.returns = []
+        s.rollout = 0
+        if self.config.antithetic and s.sign == 1:
+            s.plus_mean = mean
+            s.sign = -1
+            return
+        # antithetic: (mr(+u) - mr(-u)) / 2 has the same expectation times u as mr(+u)
+        s.run_means.append((s.plus_mean - mean) / 2.0 if self.config.antithetic else mean)
+        s.directions.append(list(s.direction))
+        s.sign = 1
+        s.run += 1
+        if s.run >= self.config.runs:
+            self._update()
+        s.direction = random_direction(self.rng, self.num_controllers).tolist()
+
+    def _update(self) -> None:
+        s = self.state
+        gradient = grad_value(np.array(s.run_means), np.array(s.directions), self.config.alpha())
+        norm = float(np.linalg.norm(gradient))
+        if self.config.gradient_norm is not None and norm > 0.0:
+            gradient = gradient * (self.config.gradient_norm / norm)
+        s.theta = (self.theta + self.config.learning_rate * gradient).tolist()
+        s.run_means = []
+        s.directions = []
+        s.run = 0
+        s.updates += 1
+
+    def state_dict(self) -> dict[str, Any]:
+        self.state.rng = self.rng.bit_generator.state
+        return asdict(self.state)
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.state = SPGEState(**state)
+        if self.state.rng:
+            self.rng.bit_generator.state = self.state.rng

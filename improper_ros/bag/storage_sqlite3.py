@@ -1,0 +1,99 @@
+"""Read rosbag2 sqlite3 (``.db3``) files with the standard library's sqlite3.
+
+rosbags 0.11.9 matches the ``topics`` table against metadata.yaml and yields
+nothing for rosbag2's own v4 talker bag, whose topic ids differ from the
+metadata order. Reading the tables directly needs no such matching.
+"""
+
+from __future__ import annotations
+
+import sqlite3
+from collections.abc import Iterator
+from pathlib import Path
+
+from improper_ros.bag.errors import BagError
+from improper_ros.bag.layout import TopicInfo
+from improper_ros.bag.raw import RawMessage
+
+
+def _connect(file: Path) -> sqlite3.Connection:
+    """Open read-only; ``immutable`` as a fallback for read-only folders."""
+    if not file.exists():
+        raise BagError(file, "storage file is missing")
+    uri = file.resolve().as_uri()
+    try:
+        connection = sqlite3.connect(f"{uri}?mode=ro", uri=True)
+        connection.execute("SELECT count(*) FROM sqlite_master").fetchone()
+        return connection
+    except sqlite3.OperationalError:
+        return sqlite3.connect(f"{uri}?immutable=1", uri=True)
+
+
+class Sqlite3File:
+    """One sqlite3 storage file; ``topics`` is filled when :meth:`messages` starts."""
+
+    def __init__(self, file: Path) -> None:
+        self.file = file
+        self.topics: dict[str, TopicInfo] = {}
+
+    def messages(self) -> Iterator[RawMessage]:
+        """Yield every message ordered by timestamp, as rosbag2 plays them."""
+        count = 0
+        try:
+            connection = _connect(self.file)
+        except sqlite3.DatabaseError as error:
+            raise BagError(self.file, f"not a readable sqlite3 bag ({error})") from None
+        try:
+            topic_by_id = self._read_topics(connection)
+            definitions = self._read_definitions(connection)
+            rows = connection.execute(
+                "SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id"
+            )
+            for topic_id, timestamp, data in rows:
+                topic = topic_by_id.get(topic_id)
+                if topic is None:
+                    raise BagError(
+                        self.file, f"corrupt: message on unknown topic id {topic_id}", count
+                    )
+                count += 1
+                yield RawMessage(
+                    topic.name,
+                    topic.msgtype,
+                    timestamp,
+                    bytes(data),
+                    definitions.get(topic.msgtype),
+                )
+        except sqlite3.DatabaseError as error:
+            raise BagError(self.file, f"corrupt sqlite3 bag ({error})", count) from None
+        finally:
+            connection.close()
+
+    def _read_topics(self, connection: sqlite3.Connection) -> dict[int, TopicInfo]:
+        columns = {row[1] for row in connection.execute("PRAGMA table_info(topics)")}
+        if not columns:
+            raise BagError(self.file, "not a rosbag2 sqlite3 file (no topics table)")
+        qos = "offered_qos_profiles" if "offered_qos_profiles" in columns else "''"
+        topic_by_id = {
+            topic_id: TopicInfo(name, msgtype, qos_text or "")
+            for topic_id, name, msgtype, qos_text in connection.execute(
+                f"SELECT id, name, type, {qos} FROM topics ORDER BY id"
+            )
+        }
+        for topic in topic_by_id.values():
+            self.topics.setdefault(topic.name, topic)
+        return topic_by_id
+
+    @staticmethod
+    def _read_definitions(connection: sqlite3.Connection) -> dict[str, tuple[str, str]]:
+        has_table = connection.execute(
+            "SELECT count(*) FROM sqlite_master WHERE type='table' AND name='message_definitions'"
+        ).fetchone()[0]
+        if not has_table:
+            return {}
+        return {
+            msgtype: (encoding, text)
+            for msgtype, encoding, text in connection.execute(
+                "SELECT topic_type, encoding, encoded_message_definition FROM message_definitions"
+            )
+            if text
+        }

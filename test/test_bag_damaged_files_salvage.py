@@ -79,3 +79,25 @@ def test_garbage_file_is_a_bag_error_not_a_traceback(tmp_path: Path) -> None:
 def test_missing_path_is_a_bag_error(tmp_path: Path) -> None:
     with pytest.raises(BagError, match="no such bag"):
         list(read_messages(tmp_path / "absent"))
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_any_cut_or_flipped_byte_gives_only_bag_error(tmp_path: Path, storage: str) -> None:
+    _write_rewards(tmp_path / "bag", storage, 40, flush_every=10).close()
+    (file,) = (tmp_path / "bag").glob("*.mcap" if storage == "mcap" else "*.db3")
+    original = file.read_bytes()
+    damaged = tmp_path / f"damaged{file.suffix}"
+    variants = [original[:cut] for cut in range(0, len(original), max(1, len(original) // 25))]
+    for position in range(0, len(original), max(1, len(original) // 25)):
+        flipped = bytearray(original)
+        flipped[position] ^= 0xFF
+        variants.append(bytes(flipped))
+
+    for variant in variants:
+        damaged.write_bytes(variant)
+        try:
+            values = [m.message.data for m in read_messages(damaged)]
+        except BagError as error:
+            assert error.salvaged <= 40
+            continue
+        assert len(values) <= 40

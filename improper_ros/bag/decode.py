@@ -67,6 +67,21 @@ class MessageDecoder:
             self._candidates[key] = stores
         return self._candidates[key]
 
+    def _missing_dependencies(self, parsed: dict) -> dict:
+        """Built-in types that ``parsed`` refers to but does not define itself."""
+        known = self._builtin.fielddefs
+        found: dict = {}
+        pending = [parsed[name] for name in parsed]
+        while pending:
+            item = pending.pop()
+            if isinstance(item, str):
+                if item in known and item not in parsed and item not in found:
+                    found[item] = known[item]
+                    pending.append(known[item])
+            elif isinstance(item, tuple | list):
+                pending.extend(item)
+        return found
+
     def _stored_store(self, msgtype: str, definition: tuple[str, str] | None) -> Typestore | None:
         if definition is None or not definition[1].strip():
             return None
@@ -74,8 +89,7 @@ class MessageDecoder:
             parsed = _types_from_definition(msgtype, *definition)
         except Exception:  # an unparsable stored definition just is not a candidate
             return None
-        types = dict(self._builtin.fielddefs)  # for nested types the definition omits
-        types.update(parsed)
+        types = {**self._missing_dependencies(parsed), **parsed}
         store = get_typestore(Stores.EMPTY)
         try:
             store.register(types)

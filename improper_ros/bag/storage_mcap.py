@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from pathlib import Path
 
-from mcap.exceptions import EndOfFile, McapError
+from mcap.exceptions import EndOfFile
 from mcap.records import Channel, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
 
@@ -62,8 +62,8 @@ class McapFile:
             raise BagError(
                 self.file, f"corrupt: message on undeclared channel {error}", count
             ) from None
-        except (McapError, OSError, ValueError, EOFError, MemoryError) as error:
-            reason = str(error) or type(error).__name__
+        except Exception as error:  # mcap raises struct/zstd/value errors on damaged bytes
+            reason = f"{type(error).__name__}: {error}" if str(error) else type(error).__name__
             raise BagError(self.file, f"corrupt MCAP ({reason})", count) from None
 
     def _add_channel(

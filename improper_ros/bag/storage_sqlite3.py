@@ -39,11 +39,9 @@ class Sqlite3File:
     def messages(self) -> Iterator[RawMessage]:
         """Yield every message ordered by timestamp, as rosbag2 plays them."""
         count = 0
+        connection = None
         try:
             connection = _connect(self.file)
-        except sqlite3.DatabaseError as error:
-            raise BagError(self.file, f"not a readable sqlite3 bag ({error})") from None
-        try:
             topic_by_id = self._read_topics(connection)
             definitions = self._read_definitions(connection)
             rows = connection.execute(
@@ -52,21 +50,19 @@ class Sqlite3File:
             for topic_id, timestamp, data in rows:
                 topic = topic_by_id.get(topic_id)
                 if topic is None:
-                    raise BagError(
-                        self.file, f"corrupt: message on unknown topic id {topic_id}", count
-                    )
+                    raise BagError(self.file, f"corrupt: message on unknown topic id {topic_id}")
                 count += 1
-                yield RawMessage(
-                    topic.name,
-                    topic.msgtype,
-                    timestamp,
-                    bytes(data),
-                    definitions.get(topic.msgtype),
-                )
-        except sqlite3.DatabaseError as error:
-            raise BagError(self.file, f"corrupt sqlite3 bag ({error})", count) from None
+                definition = definitions.get(topic.msgtype)
+                yield RawMessage(topic.name, topic.msgtype, timestamp, bytes(data), definition)
+        except BagError as error:
+            raise BagError(error.path, error.problem, count) from None
+        except Exception as error:  # sqlite3 raises database and decoding errors on damage
+            raise BagError(
+                self.file, f"corrupt sqlite3 bag ({type(error).__name__}: {error})", count
+            ) from None
         finally:
-            connection.close()
+            if connection is not None:
+                connection.close()
 
     def _read_topics(self, connection: sqlite3.Connection) -> dict[int, TopicInfo]:
         columns = {row[1] for row in connection.execute("PRAGMA table_info(topics)")}

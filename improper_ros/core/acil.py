@@ -1,0 +1,260 @@
+"""ACIL: Actor-Critic based Improper Learning (Algorithms 2 and 3 of the paper).
+
+Symbols: theta (mixture weights), pi_theta = softmax(theta), psi(m) = e_m - pi,
+phi(s) critic features, w critic weights, V_w(s) = phi(s)^T w, TD error
+E_w(s, m, s') = r + gamma phi(s')^T w - phi(s)^T w, alpha actor step size,
+beta critic step size, lambda Fisher regularisation, gamma discount,
+B actor batch, H critic batch, T_c critic iterations per actor step,
+F = (1/B) sum psi psi^T the empirical Fisher.
+
+The paper's loop is written as an online state machine: each call to
+observe() feeds one transition of a single trajectory. A cycle is
+
+  critic phase: T_c batches of H transitions; after each batch
+                w <- w + beta/H sum E_w(s, m, s') phi(s)        (Alg. 3)
+  actor phase:  B transitions with w frozen; then
+                AC:  theta <- theta + alpha/B sum E_w psi(m)
+                NAC: theta <- theta + (F + lambda I)^-1 alpha/B sum E_w psi(m)
+
+`variant="paper"` is exactly that update. `variant="robust"` (the default)
+changes two things, both scale fixes that leave the fixed points alone:
+
+- normalised critic step (NLMS): the batch step is divided by the batch's
+  mean ||phi(s)||^2, so a growing queue cannot blow the critic up;
+- standardised TD errors in the actor batch: E_w is centred and divided by
+  its batch standard deviation, making alpha a step in theta-space whatever
+  the reward scale, and the centring acts as a baseline;
+- sign-agreement step-size gains (Kesten's rule, made two-sided so it can
+  track, per coordinate as in Rprop): each theta_m's step is multiplied by a
+  gain in [min_gain, 1] that grows when two consecutive actor steps move
+  theta_m the same way (still far from the optimum, or the optimum moved)
+  and shrinks when they disagree (noise around the optimum). Near-critical
+  queues punish a noisy mixture hard, so the noise floor matters as much as
+  the speed.
+
+Both variants warm-start w from the previous cycle (the paper re-initialises
+w_0 but does not say to what; warm starting is what makes short critic phases
+work). Neither restarts the chain to rho: transitions come from one trajectory.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+import numpy as np
+
+from improper_ros.core.features import feature_dim, make_features
+from improper_ros.core.mixture import softmax
+
+ALGORITHMS = ("nac", "ac")
+VARIANTS = ("robust", "paper")
+
+
+@dataclass
+class ACILConfig:
+    algorithm: str = "nac"
+    variant: str = "robust"
+    actor_step_size: float = 1.0  # alpha
+    critic_step_size: float = 0.5  # beta
+    fisher_regularization: float = 0.1  # lambda
+    discount: float = 0.9  # gamma
+    actor_batch: int = 50  # B
+    critic_batch: int = 25  # H
+    critic_iterations: int = 4  # T_c
+    features: str = "bias"
+    feature_scale: float = 10.0
+    theta_init: list[float] | None = None
+    min_gain: float = 0.005  # robust only: floor of the sign-agreement step gain
+
+    @classmethod
+    def paper(cls, **overrides: Any) -> ACILConfig:
+        """The paper's queueing hyperparameters (appendix, 'Choice of hyperparameters')."""
+        settings = dict(
+            variant="paper", actor_step_size=1e-4, critic_step_size=1e-3,
+            fisher_regularization=0.1, discount=0.9, actor_batch=50, critic_batch=30,
+            critic_iterations=20, features="identity", feature_scale=1.0,
+        )
+        settings.update(overrides)
+        return cls(**settings)
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first bad field."""
+        if self.algorithm not in ALGORITHMS:
+            raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {self.algorithm!r}")
+        if self.variant not in VARIANTS:
+            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
+        for name in ("actor_step_size", "critic_step_size"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+        if not (np.isfinite(self.fisher_regularization) and self.fisher_regularization > 0):
+            raise ValueError("fisher_regularization must be positive (it keeps F + lambda I invertible)")
+        if not 0.0 <= self.discount < 1.0:
+            raise ValueError(f"discount must be in [0, 1), got {self.discount!r}")
+        if not 0.0 < self.min_gain <= 1.0:
+            raise ValueError(f"min_gain must be in (0, 1], got {self.min_gain!r}")
+        for name in ("actor_batch", "critic_batch", "critic_iterations"):
+            if int(getattr(self, name)) < 1:
+                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)!r}")
+
+
+@dataclass
+class ACILState:
+    """Everything a restart must restore (checkpointed as asdict)."""
+
+    theta: list[float]
+    w: list[float]
+    phase: str = "critic"  # "critic" or "actor"
+    critic_iteration: int = 0
+    batch: list[list[float]] = field(default_factory=list)  # rows: s, m, r, s', p, done
+    steps: int = 0
+    actor_updates: int = 0
+    critic_resets: int = 0
+    last_td_scale: float = 0.0
+    gain: list[float] = field(default_factory=list)
+    last_direction: list[float] = field(default_factory=list)
+
+
+class ACIL:
+    """Online ACIL learner over num_controllers controllers (implements Learner)."""
+
+    def __init__(self, config: ACILConfig, num_controllers: int, state_dim: int) -> None:
+        config.validate()
+        self.config = config
+        self.num_controllers = num_controllers
+        self.state_dim = state_dim
+        self._phi = make_features(config.features, state_dim, config.feature_scale)
+        theta = np.ones(num_controllers) if config.theta_init is None else np.asarray(config.theta_init, float)
+        if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {config.theta_init!r}")
+        self.theta = theta.copy()
+        self.w = np.zeros(feature_dim(config.features, state_dim))
+        self._probs = softmax(self.theta)
+        self.phase = "critic"
+        self.critic_iteration = 0
+        self.steps = 0
+        self.actor_updates = 0
+        self.critic_resets = 0
+        self.last_td_scale = 0.0
+        self.gain = np.ones(num_controllers)
+        self._last_direction = np.zeros(num_controllers)
+        self._rows: list[tuple] = []
+
+    # --- Learner protocol -------------------------------------------------
+    def probabilities(self) -> np.ndarray:
+        return self._probs
+
+    def observe(
+        self,
+        state: np.ndarray,
+        controller: int,
+        reward: float,
+        next_state: np.ndarray,
+        probs_used: np.ndarray | None = None,
+        done: bool = False,
+    ) -> None:
+        self._rows.append((state, controller, reward, next_state, probs_used, done))
+        self.steps += 1
+        if self.phase == "critic":
+            if len(self._rows) == self.config.critic_batch:
+                self._critic_step()
+        elif len(self._rows) == self.config.actor_batch:
+            self._actor_step()
+
+    # --- the two updates --------------------------------------------------
+    def _td_errors(self) -> tuple[np.ndarray, np.ndarray]:
+        states, _, rewards, next_states, _, dones = zip(*self._rows, strict=True)
+        phi = self._phi(np.asarray(states, dtype=float))
+        phi_next = self._phi(np.asarray(next_states, dtype=float))
+        bootstrap = self.config.discount * (1.0 - np.asarray(dones, dtype=float))
+        td = np.asarray(rewards, dtype=float) + bootstrap * (phi_next @ self.w) - phi @ self.w
+        return td, phi
+
+    def _critic_step(self) -> None:
+        td, phi = self._td_errors()
+        direction = td @ phi / len(td)
+        if self.config.variant == "robust":
+            direction /= np.mean(np.einsum("ij,ij->i", phi, phi)) + 1e-8
+        w = self.w + self.config.critic_step_size * direction
+        if not np.all(np.isfinite(w)):
+            # divergence guard: a critic that left the floats is worth nothing
+            w = np.zeros_like(self.w)
+            self.critic_resets += 1
+        self.w = w
+        self._rows.clear()
+        self.critic_iteration += 1
+        if self.critic_iteration == self.config.critic_iterations:
+            self.phase, self.critic_iteration = "actor", 0
+
+    def _actor_step(self) -> None:
+        td, _ = self._td_errors()
+        probs = self._probs
+        psi = np.stack([
+            -(probs if p is None else np.asarray(p, dtype=float)) for _, _, _, _, p, _ in self._rows
+        ])
+        psi[np.arange(len(self._rows)), [row[1] for row in self._rows]] += 1.0
+        self.last_td_scale = float(np.std(td))
+        if self.config.variant == "robust":
+            td = (td - td.mean()) / (td.std() + 1e-8)
+        gradient = self.config.actor_step_size * (td @ psi) / len(td)
+        if self.config.algorithm == "nac":
+            fisher = psi.T @ psi / len(td)
+            gradient = np.linalg.solve(fisher + self.config.fisher_regularization * np.eye(len(probs)), gradient)
+        if self.config.variant == "robust":
+            gradient = self._adapt_gain(gradient)
+        theta = self.theta + gradient
+        if np.all(np.isfinite(theta)):
+            self.theta = theta - theta.max()  # softmax is shift-invariant; keep numbers small
+            self._probs = softmax(self.theta)
+            self.actor_updates += 1
+        self._rows.clear()
+        self.phase = "critic"
+
+    _GAIN_UP, _GAIN_DOWN = 1.5, 0.5
+
+    def _adapt_gain(self, step: np.ndarray) -> np.ndarray:
+        agreement = np.sign(step * self._last_direction)
+        factor = np.where(agreement > 0, self._GAIN_UP, np.where(agreement < 0, self._GAIN_DOWN, 1.0))
+        self.gain = np.clip(self.gain * factor, self.config.min_gain, 1.0)
+        self._last_direction = step
+        return self.gain * step
+
+    # --- checkpointing ----------------------------------------------------
+    def state_dict(self) -> dict[str, Any]:
+        rows = [
+            [list(map(float, s)), int(m), float(r), list(map(float, s2)),
+             None if p is None else list(map(float, p)), bool(d)]
+            for s, m, r, s2, p, d in self._rows
+        ]
+        return asdict(ACILState(
+            theta=self.theta.tolist(), w=self.w.tolist(), phase=self.phase,
+            critic_iteration=self.critic_iteration, batch=rows, steps=self.steps,
+            actor_updates=self.actor_updates, critic_resets=self.critic_resets,
+            last_td_scale=self.last_td_scale, gain=self.gain.tolist(),
+            last_direction=self._last_direction.tolist(),
+        ))
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        restored = ACILState(**state)
+        theta = np.asarray(restored.theta, dtype=float)
+        w = np.asarray(restored.w, dtype=float)
+        if theta.shape != self.theta.shape or w.shape != self.w.shape:
+            raise ValueError(
+                f"checkpoint is for {theta.size} controllers / {w.size} features, "
+                f"this learner has {self.theta.size} / {self.w.size}"
+            )
+        self.theta, self.w = theta, w
+        self._probs = softmax(theta)
+        self.phase, self.critic_iteration = restored.phase, restored.critic_iteration
+        self._rows = [
+            (np.asarray(s), m, r, np.asarray(s2), None if p is None else np.asarray(p), d)
+            for s, m, r, s2, p, d in restored.batch
+        ]
+        self.steps, self.actor_updates = restored.steps, restored.actor_updates
+        self.critic_resets, self.last_td_scale = restored.critic_resets, restored.last_td_scale
+        self.gain = np.asarray(restored.gain, dtype=float) if restored.gain else np.ones(self.num_controllers)
+        self._last_direction = (
+            np.asarray(restored.last_direction, dtype=float)
+            if restored.last_direction else np.zeros(self.num_controllers)
+        )

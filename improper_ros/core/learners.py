@@ -1,0 +1,48 @@
+"""Build a mixture learner by name, from one flat settings mapping.
+
+The mixer node and the experiments both go through here, so a parameter
+means the same thing in a YAML file, on the command line and in a test.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.baselines import Exp3, FixedMixture
+from improper_ros.core.learner import Learner
+
+LEARNER_ALGORITHMS = ("nac", "ac", "exp3", "fixed")
+
+_ACIL_FIELDS = (
+    "variant", "actor_step_size", "critic_step_size", "fisher_regularization", "discount",
+    "actor_batch", "critic_batch", "critic_iterations", "features", "feature_scale", "min_gain",
+)
+
+
+def acil_config(algorithm: str, settings: Mapping[str, Any]) -> ACILConfig:
+    """ACILConfig from settings; with variant=paper, unset fields take the paper's values."""
+    chosen = {k: settings[k] for k in _ACIL_FIELDS if settings.get(k) is not None}
+    theta = settings.get("theta_init")
+    chosen["theta_init"] = list(theta) if theta else None
+    base = ACILConfig.paper if chosen.get("variant") == "paper" else ACILConfig
+    return base(algorithm=algorithm, **chosen)
+
+
+def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any]) -> Learner:
+    """A learner for `algorithm`; raises ValueError with the reason for bad settings."""
+    if algorithm in ("nac", "ac"):
+        return ACIL(acil_config(algorithm, settings), num_controllers, state_dim)
+    if algorithm == "fixed":
+        probs = settings.get("fixed_probabilities")
+        if not probs:
+            probs = [1.0 / num_controllers] * num_controllers
+        return FixedMixture(probs, num_controllers)
+    if algorithm == "exp3":
+        return Exp3(
+            num_controllers,
+            learning_rate=float(settings.get("exp3_learning_rate") or 0.01),
+            exploration=float(settings.get("exp3_exploration") or 0.05),
+        )
+    raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")

@@ -1,0 +1,128 @@
+"""Pairing messages of the same step, whatever order DDS delivers them in.
+
+Lock-step protocol (one tick per state message): the simulator publishes
+r_t (the reward of the step just taken) and then s_{t+1}; controllers answer
+each state with one command; the mixer forwards the chosen controller's
+answer to the current state. Topics are delivered in order *within* a topic
+(reliable QoS, one publisher) but in any order *across* topics, so:
+
+- TransitionAssembler matches rewards to transitions first-in first-out:
+  the k-th reward belongs to the k-th transition (s_k, m_k, s_{k+1}),
+  whether it arrives before or after s_{k+1}.
+- CommandBuffer numbers each controller's answers: its next command answers
+  the state after the one its previous command answered, clamped to the
+  ticks it can physically answer (one behind to one ahead of the newest
+  state seen), so a controller that misses or repeats a state resyncs.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+
+@dataclass
+class Transition:
+    state: np.ndarray
+    controller: int
+    probs_used: np.ndarray
+    reward: float
+    next_state: np.ndarray
+    tick: int  # tick of `state`
+
+
+@dataclass
+class _Pending:
+    state: np.ndarray
+    controller: int
+    probs_used: np.ndarray
+    next_state: np.ndarray
+    tick: int
+
+
+class TransitionAssembler:
+    """Builds (s_t, m_t, r_t, s_{t+1}) from states, selections and rewards."""
+
+    def __init__(self, max_pending: int = 64) -> None:
+        self.max_pending = max_pending
+        self._pending: deque[_Pending] = deque()
+        self._rewards: deque[float] = deque()
+        self._last: tuple[np.ndarray, int | None, np.ndarray | None, int] | None = None
+        self.dropped = 0  # transitions or rewards discarded because the other never came
+
+    def on_state(self, state: np.ndarray, tick: int) -> list[Transition]:
+        """A new state s_{t+1}; closes the previous tick's transition if it had a selection."""
+        if self._last is not None:
+            prev_state, controller, probs, prev_tick = self._last
+            if controller is not None:
+                self._pending.append(_Pending(prev_state, controller, probs, state, prev_tick))
+                if len(self._pending) > self.max_pending:
+                    self._pending.popleft()
+                    self.dropped += 1
+        self._last = (state, None, None, tick)
+        return self._match()
+
+    def on_selection(self, controller: int, probs_used: np.ndarray) -> None:
+        """The controller chosen (and forwarded) for the latest state."""
+        if self._last is None:
+            raise RuntimeError("a selection needs a state first")
+        state, _, _, tick = self._last
+        self._last = (state, controller, probs_used, tick)
+
+    def on_reward(self, reward: float) -> list[Transition]:
+        self._rewards.append(reward)
+        if len(self._rewards) > self.max_pending:
+            self._rewards.popleft()
+            self.dropped += 1
+        return self._match()
+
+    def reset(self) -> None:
+        """Forget everything in flight (e.g. after an episode reset or a lock)."""
+        self._pending.clear()
+        self._rewards.clear()
+        self._last = None
+
+    def _match(self) -> list[Transition]:
+        done = []
+        while self._pending and self._rewards:
+            p = self._pending.popleft()
+            done.append(Transition(p.state, p.controller, p.probs_used, self._rewards.popleft(), p.next_state, p.tick))
+        return done
+
+
+class CommandBuffer:
+    """One controller's recent commands, each labelled with the tick it answers."""
+
+    def __init__(self, keep: int = 4) -> None:
+        self._by_tick: dict[int, tuple[Any, float]] = {}
+        self._keep = keep
+        self.last_tick: int | None = None
+        self.last_received: float | None = None  # seconds, the mixer's clock
+
+    def add(self, command: Any, newest_state_tick: int, now: float) -> int:
+        """Store a command received at `now`; returns the tick it is taken to answer."""
+        guess = newest_state_tick if self.last_tick is None else self.last_tick + 1
+        tick = min(max(guess, newest_state_tick - 1), newest_state_tick + 1)
+        self.last_tick = tick
+        self.last_received = now
+        self._by_tick[tick] = (command, now)
+        for old in sorted(self._by_tick)[:-self._keep]:
+            del self._by_tick[old]
+        return tick
+
+    def answer_for(self, tick: int) -> Any | None:
+        entry = self._by_tick.get(tick)
+        return None if entry is None else entry[0]
+
+    def latest(self) -> tuple[Any, float] | None:
+        if self.last_tick is None:
+            return None
+        return self._by_tick.get(self.last_tick)
+
+    def forget(self) -> None:
+        """The controller went stale: its numbering restarts when it speaks again."""
+        self._by_tick.clear()
+        self.last_tick = None

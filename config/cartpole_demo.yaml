@@ -1,0 +1,40 @@
+# Cartpole demo: the paper's table setting (appendix 'Cartpole Experiments').
+# Two unstable base controllers K1 = K_opt + Delta, K2 = K_opt - Delta (one
+# seeded relative Delta, scale 0.7, seed 11) that a mixer learns to mix.
+# Start the controllers with a node-name remap, e.g.
+#   ros2 run improper_ros lqr_controller --ros-args -r __node:=k1 --params-file config/cartpole_demo.yaml
+cartpole_sim:
+  ros__parameters:
+    urdf: gym              # l = 0.5 m; 'paper' bundles the l = 1 m pole of the paper's table
+    dt: 0.02
+    substeps: 5
+    max_steps: 500
+    theta_limit_deg: 12.0
+    x_limit: 2.4
+    initial_range: 0.05
+    fall_penalty: 100.0
+    q_diag: [1.0, 1.0, 10.0, 1.0]
+    r: 0.1
+    seed: 0
+
+k1:
+  ros__parameters:
+    controller_name: k1
+    pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
+    perturbation_scale: 0.7
+    perturbation_sign: 1
+    seed: 11
+
+k2:
+  ros__parameters:
+    controller_name: k2
+    pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
+    perturbation_scale: 0.7
+    perturbation_sign: -1
+    seed: 11
+
+k_opt:
+  ros__parameters:
+    controller_name: k_opt
+    pole_inertia: 0.0083541667
+    perturbation_scale: 0.0

@@ -1,0 +1,190 @@
+"""cartpole_sim: the pybullet cartpole as a lock-step ROS simulator.
+
+One physics step (dt) per `command` (std_msgs/Float64, newtons along +x)
+received. For every step it publishes, in this order: `/clock` advanced by dt,
+`reward` (std_msgs/Float64, r_t of the step), `done` (std_msgs/Bool, true when
+the step ended the episode by a fall or the step limit) and `state`
+(sensor_msgs/JointState, names ['x', 'theta'], positions, velocities, and the
+applied force as effort of 'x'). After a done step the episode is reset and
+`state` carries s_0 of the next episode. `~/reset` (std_srvs/Trigger) starts a
+new episode at once.
+
+Until the first command arrives, the initial state is republished every
+`kick_period` seconds once someone listens and someone commands, so the loop
+starts whatever the start-up order of the nodes.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import rclpy
+from builtin_interfaces.msg import Time as TimeMsg
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64
+from std_srvs.srv import Trigger
+
+from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+
+# lock-step: every command must produce exactly one step, so nothing may be dropped
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def _float_range(low: float, high: float) -> list[FloatingPointRange]:
+    return [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
+
+
+class CartpoleSimNode(Node):
+    def __init__(self) -> None:
+        super().__init__("cartpole_sim")
+        self._declare("urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path")
+        self._declare("dt", 0.02, "seconds of simulated time per command", _float_range(1e-4, 1.0))
+        self._declare("substeps", 5, "physics steps per dt",
+                      integer_range=[IntegerRange(from_value=1, to_value=100, step=1)])
+        self._declare("max_steps", 500, "steps before the episode is truncated and reset",
+                      integer_range=[IntegerRange(from_value=1, to_value=10**9, step=1)])
+        self._declare("theta_limit_deg", 12.0, "fall when |theta| exceeds this",
+                      _float_range(0.1, 90.0))
+        self._declare("x_limit", 2.4, "fall when |x| exceeds this (m)", _float_range(0.01, 15.0))
+        self._declare("initial_range", 0.05, "s_0 ~ U(-range, range)^4", _float_range(0.0, 1.0))
+        self._declare("fall_penalty", 100.0, "subtracted from the reward of a falling step",
+                      _float_range(0.0, 1e9))
+        self._declare("force_limit", 0.0, "clip |force| to this (N); 0 means no limit",
+                      _float_range(0.0, 1e6))
+        self._declare("actuator_noise_std", 0.0, "N(0, std^2) newtons added to each force",
+                      _float_range(0.0, 1e3))
+        self._declare("process_noise_std", 0.0, "N(0, std^2) added to both velocities per step",
+                      _float_range(0.0, 10.0))
+        self._declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)")
+        self._declare("r", 0.1, "R in -(x^T Q x + R u^2)", _float_range(0.0, 1e6))
+        self._declare("seed", 0, "seed of initial states and noise",
+                      integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)])
+        self._declare("gui", False, "open the pybullet GUI")
+        self._declare("kick_period", 0.5, "republish s_0 this often until the first command",
+                      _float_range(0.01, 60.0))
+
+        p = self._value
+        force_limit = p("force_limit")
+        config = CartpoleConfig(
+            urdf=p("urdf"), dt=p("dt"), substeps=p("substeps"), max_steps=p("max_steps"),
+            theta_limit=math.radians(p("theta_limit_deg")), x_limit=p("x_limit"),
+            initial_range=p("initial_range"), fall_penalty=p("fall_penalty"),
+            force_limit=force_limit if force_limit > 0.0 else None,
+            actuator_noise_std=p("actuator_noise_std"),
+            process_noise_std=p("process_noise_std"), gui=p("gui"),
+        )
+        q_diag = np.asarray(p("q_diag"), dtype=float)
+        if q_diag.shape != (4,):
+            raise ValueError(f"q_diag needs 4 entries, got {q_diag.tolist()}")
+        self.env = CartpoleEnv(config, q=np.diag(q_diag), r=p("r"), seed=p("seed"))
+        self.total_steps = 0
+        self.episodes = 0
+        self.commanded = False
+
+        self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE)
+        self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
+        self.done_pub = self.create_publisher(Bool, "done", RELIABLE)
+        self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
+        self.create_subscription(Float64, "command", self._on_command, RELIABLE)
+        self.create_service(Trigger, "~/reset", self._on_reset)
+        self.kick_timer = self.create_timer(p("kick_period"), self._kick)
+        self.state = self.env.reset()
+        self.last_force = 0.0
+
+    def _declare(
+        self,
+        name: str,
+        default: Any,
+        description: str,
+        floating_point_range: list[FloatingPointRange] | None = None,
+        integer_range: list[IntegerRange] | None = None,
+    ) -> None:
+        descriptor = ParameterDescriptor(description=description, read_only=True)
+        if floating_point_range:
+            descriptor.floating_point_range = floating_point_range
+        if integer_range:
+            descriptor.integer_range = integer_range
+        self.declare_parameter(name, default, descriptor)
+
+    def _value(self, name: str) -> Any:
+        return self.get_parameter(name).value
+
+    def _stamp(self) -> TimeMsg:
+        nanoseconds = round(self.total_steps * self.env.config.dt * 1e9)
+        return Time(nanoseconds=nanoseconds).to_msg()
+
+    def _publish_state(self) -> None:
+        x, x_dot, theta, theta_dot = (float(v) for v in self.state)
+        msg = JointState()
+        msg.header.stamp = self._stamp()
+        msg.name = ["x", "theta"]
+        msg.position = [x, theta]
+        msg.velocity = [x_dot, theta_dot]
+        msg.effort = [self.last_force, 0.0]
+        self.state_pub.publish(msg)
+
+    def _kick(self) -> None:
+        if self.commanded:
+            self.kick_timer.cancel()
+            return
+        listening = self.state_pub.get_subscription_count() > 0
+        if listening and self.count_publishers(self.resolve_topic_name("command")) > 0:
+            self._publish_state()
+
+    def _on_command(self, msg: Float64) -> None:
+        self.commanded = True
+        force = float(msg.data)
+        if not math.isfinite(force):
+            self.get_logger().warning(f"ignoring non-finite command {force}")
+            return
+        self.state, reward, fell, truncated = self.env.step(force)
+        self.last_force = force
+        self.total_steps += 1
+        done = fell or truncated
+        if done:
+            self.episodes += 1
+            self.state = self.env.reset()
+        # reward and done before the state of the same step: whoever pairs them
+        # has both in hand when the state arrives
+        self.clock_pub.publish(Clock(clock=self._stamp()))
+        self.reward_pub.publish(Float64(data=reward))
+        self.done_pub.publish(Bool(data=done))
+        self._publish_state()
+
+    def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+        self.state = self.env.reset()
+        self.episodes += 1
+        self._publish_state()
+        response.success = True
+        response.message = f"episode {self.episodes} started"
+        return response
+
+    def destroy_node(self) -> None:
+        self.env.close()
+        super().destroy_node()
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = CartpoleSimNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,236 @@
+"""The paper's cartpole table (appendix 'Cartpole Experiments'), reproduced in-process.
+
+Base controllers K1 = K_opt + Delta and K2 = K_opt - Delta, with K_opt from the
+DARE on the linearised pybullet cartpole and one seeded relative perturbation
+Delta for the whole table. Each row runs the same `trials` initial states for
+up to `max_steps` steps and reports the mean number of steps before a fall
+(capped at max_steps) and the number of falls. The `learned` row is the
+mixture a learner (SPGE or ACIL) found online, starting from pi(K1) = 0.9, and
+evaluated frozen.
+
+The corner scenario {K_opt, K_opt + Delta} starts from pi(K_opt) = 0.2: the
+best mixture is the corner K_opt, and the learner must end at pi(K_opt) >= 0.9.
+"""
+
+from __future__ import annotations
+
+import inspect
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+from improper_ros.core.learner import Learner
+from improper_ros.core.mixture import sample
+from improper_ros.core.spge import SPGE, SPGEConfig
+from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.policies.lqr import (
+    closed_loop_spectral_radius,
+    linearised_model,
+    lqr_gain,
+    perturbed_gain,
+)
+
+LEARNERS = ("spge", "spge-paper", "nac", "ac")
+# initial states of the evaluation trials are seeded apart from the learning episodes,
+# so every row of the table sees the same 100 starts and learning never sees them
+EVALUATION_SEED_BASE = 1_000_000
+
+
+@dataclass
+class CartpoleExperimentConfig:
+    """Everything that defines one table; the defaults are the measured setting."""
+
+    urdf: str = "gym"
+    perturbation_scale: float = 0.7
+    perturbation_seed: int = 11
+    trials: int = 100
+    max_steps: int = 500
+    learner: str = "spge"
+    learning_steps: int = 150_000
+    initial_probability: float = 0.9
+    seed: int = 0
+
+    def validate(self) -> None:
+        if self.learner not in LEARNERS:
+            raise ValueError(f"learner must be one of {LEARNERS}, got {self.learner!r}")
+        if self.trials < 1 or self.max_steps < 1 or self.learning_steps < 0:
+            raise ValueError("trials and max_steps must be >= 1, learning_steps >= 0")
+        if not 0.0 < self.initial_probability < 1.0:
+            raise ValueError("initial_probability must be in (0, 1)")
+
+
+def design_gains(env: CartpoleEnv, scale: float, seed: int) -> dict[str, np.ndarray]:
+    """K_opt from the DARE on env's own linearised model, and K_opt +/- Delta."""
+    model = linearised_model(env.model(), env.config.dt)
+    optimal = lqr_gain(model, env.q, env.r)
+    return {
+        "K_opt": optimal,
+        "K1": perturbed_gain(optimal, scale, +1, seed),
+        "K2": perturbed_gain(optimal, scale, -1, seed),
+    }
+
+
+def evaluate_mixture(
+    env: CartpoleEnv,
+    gains: list[np.ndarray],
+    probabilities: np.ndarray,
+    trials: int,
+    seed: int = 0,
+    label: str = "",
+    progress: bool = True,
+) -> dict[str, float | int]:
+    """Mean steps upright (capped at env's max_steps) and falls over `trials` starts.
+
+    The controller of every step is drawn afresh from `probabilities` (the
+    paper's ergodic mixture); trial t always starts from the same state.
+    """
+    rng = np.random.default_rng(seed)
+    probabilities = np.asarray(probabilities, dtype=float)
+    steps_upright, falls = [], 0
+    for trial in tqdm(range(trials), desc=label or "evaluate", disable=not progress, leave=False):
+        state = env.reset(seed=EVALUATION_SEED_BASE + trial)
+        fell = truncated = False
+        while not (fell or truncated):
+            gain = gains[sample(probabilities, rng.random())]
+            state, _, fell, truncated = env.step(-float(gain @ state))
+        steps_upright.append(env.steps)
+        falls += int(fell)
+    return {"mean_steps": float(np.mean(steps_upright)), "falls": falls}
+
+
+def make_learner(name: str, theta_init: list[float], seed: int) -> Learner:
+    """The learner for the table: SPGE (fast or paper settings) or ACIL (nac / ac)."""
+    if name == "spge":
+        return SPGE(SPGEConfig.fast(theta_init=theta_init), len(theta_init), seed=seed)
+    if name == "spge-paper":
+        config = SPGEConfig(theta_init=theta_init, gradient_norm=10.0)
+        return SPGE(config, len(theta_init), seed=seed)
+    from improper_ros.core.acil import ACIL, ACILConfig
+
+    # quadratic features make the critic exact for a linear system under linear gains;
+    # feature_scale roughly the state's range near upright
+    config = ACILConfig(
+        algorithm=name, features="quadratic", feature_scale=0.1, discount=0.95,
+        theta_init=theta_init,
+    )
+    if "seed" in inspect.signature(ACIL).parameters:
+        return ACIL(config, len(theta_init), 4, seed=seed)
+    return ACIL(config, len(theta_init), 4)
+
+
+def learned_probabilities(learner: Learner) -> np.ndarray:
+    """pi_theta without SPGE's exploration perturbation."""
+    return learner.mixture() if isinstance(learner, SPGE) else learner.probabilities()
+
+
+def learn_mixture(
+    env: CartpoleEnv,
+    gains: list[np.ndarray],
+    learner: Learner,
+    steps: int,
+    seed: int = 0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Run the learner online for `steps` simulator steps, resetting on falls, at
+    the step limit, and whenever SPGE wants a fresh rollout from s_0 ~ mu."""
+    rng = np.random.default_rng(seed)
+    episodes = 0
+    state = env.reset(seed=seed)
+    for _ in tqdm(range(steps), desc="learn", disable=not progress, leave=False):
+        if env.done or (isinstance(learner, SPGE) and learner.needs_reset and env.steps > 0):
+            state = env.reset()
+            episodes += 1
+        probabilities = learner.probabilities()
+        controller = sample(probabilities, rng.random())
+        next_state, reward, fell, truncated = env.step(-float(gains[controller] @ state))
+        learner.observe(state, controller, reward, next_state, probabilities, done=fell or truncated)
+        state = next_state
+    return {
+        "episodes": episodes + 1,
+        "steps": steps,
+        "probabilities": learned_probabilities(learner).tolist(),
+    }
+
+
+def _env(config: CartpoleExperimentConfig) -> CartpoleEnv:
+    return CartpoleEnv(CartpoleConfig(urdf=config.urdf, max_steps=config.max_steps))
+
+
+def _theta_for(probability: float) -> list[float]:
+    """theta with softmax(theta)[0] = probability over two controllers."""
+    return [math.log(probability / (1.0 - probability)), 0.0]
+
+
+def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[str, Any]:
+    """The table: K1, K2, the learned mixture of {K1, K2}, and K_opt."""
+    config.validate()
+    with _env(config) as env:
+        gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
+        pair = [gains["K1"], gains["K2"]]
+        learner = make_learner(config.learner, _theta_for(config.initial_probability), config.seed)
+        learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
+        learned = np.array(learning.pop("probabilities"))
+
+        def row(row_gains: list[np.ndarray], probs: np.ndarray, label: str) -> dict[str, Any]:
+            return evaluate_mixture(
+                env, row_gains, probs, config.trials, config.seed, label, progress
+            )
+
+        model = linearised_model(env.model(), env.config.dt)
+        result: dict[str, Any] = {
+            "K1": row([gains["K1"]], np.ones(1), "K1"),
+            "K2": row([gains["K2"]], np.ones(1), "K2"),
+            "learned": {**row(pair, learned, "learned"), "probabilities": learned.tolist()},
+            "K_opt": row([gains["K_opt"]], np.ones(1), "K_opt"),
+            "learning": {"algorithm": config.learner, **learning},
+            "setup": {
+                "gains": {name: gain.tolist() for name, gain in gains.items()},
+                "spectral_radius": {
+                    name: closed_loop_spectral_radius(model, gain) for name, gain in gains.items()
+                },
+                "perturbation_scale": config.perturbation_scale,
+                "perturbation_seed": config.perturbation_seed,
+                "trials": config.trials,
+                "max_steps": config.max_steps,
+                "initial_probability_K1": config.initial_probability,
+                "urdf": config.urdf,
+            },
+        }
+    return result
+
+
+def run_corner(config: CartpoleExperimentConfig, progress: bool = True) -> dict[str, Any]:
+    """{K_opt, K_opt + Delta} from pi(K_opt) = 0.2; success means pi(K_opt) >= 0.9."""
+    config.validate()
+    with _env(config) as env:
+        gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
+        pair = [gains["K_opt"], gains["K1"]]
+        learner = make_learner(config.learner, _theta_for(0.2), config.seed)
+        learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
+    probabilities = learning.pop("probabilities")
+    return {
+        "controllers": ["K_opt", "K1"],
+        "initial_probability_K_opt": 0.2,
+        "probabilities": probabilities,
+        "success": probabilities[0] >= 0.9,
+        "learning": {"algorithm": config.learner, **learning},
+    }
+
+
+def format_table(result: dict[str, Any]) -> str:
+    """The table as text, in the paper's columns."""
+    learned = result["learned"]["probabilities"]
+    label = f"learned ({learned[0]:.2f}, {learned[1]:.2f})"
+    lines = [f"{'controller':<24}{'mean steps upright':>20}{'falls':>8}"]
+    for key, name in (("K1", "K1 = K_opt + Delta"), ("K2", "K2 = K_opt - Delta"),
+                      ("learned", label), ("K_opt", "K_opt")):
+        lines.append(f"{name:<24}{result[key]['mean_steps']:>20.1f}{result[key]['falls']:>8d}")
+    learning = result["learning"]
+    lines.append(
+        f"learned online by {learning['algorithm']} in {learning['steps']} steps "
+        f"({learning['episodes']} episodes)"
+    )
+    return "\n".join(lines)

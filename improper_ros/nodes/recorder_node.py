@@ -1,0 +1,274 @@
+"""Record ROS 2 topics into a rosbag2 bag (MCAP or sqlite3) without the ros2 CLI.
+
+The recorder subscribes with ``raw=True`` and stores the CDR bytes untouched
+through :class:`~improper_ros.bag.writer.BagWriter`, so it never deserialises
+and works for any type whose Python message class can be imported.
+
+Run as a node::
+
+    python -m improper_ros.nodes.recorder_node --ros-args \\
+        -p topics:="[state, reward, mixer/probabilities]" -p output:=runs/bag1
+
+or in-process (a thread or a ``multiprocessing.Process``) from a demo::
+
+    stop = threading.Event()
+    thread = threading.Thread(target=record, args=(["state", "reward"], "runs/bag1"),
+                              kwargs={"stop_event": stop})
+    thread.start(); ...; stop.set(); thread.join()   # the bag is closed on return
+
+``record`` uses its own rclpy context, so it does not touch the caller's.
+
+Choices made on purpose:
+
+* QoS: keep-last, depth 1000 (a burst of 1000 messages per topic may queue
+  while the bag writes), reliable and volatile, except that a topic whose
+  publishers all offer best-effort (or all transient-local) is subscribed
+  best-effort (or transient-local): a reliable subscription would get nothing
+  from a best-effort publisher, and latched status would be missed.
+* Timestamps are the receive time on the node's clock (sim time when
+  ``use_sim_time`` is set), as ``ros2 bag record`` does.
+* New topics are discovered every ``discovery_period`` seconds; messages
+  published before discovery are not recorded.
+* The bag is flushed every ``flush_period`` seconds (default 1 s). A SIGKILL
+  loses what arrived since the last flush plus the MCAP footer/metadata.yaml,
+  which the reader salvages around; SIGINT/SIGTERM close the bag cleanly.
+  Measured (test_recorder_records_topics_over_dds.py, 50 Hz publisher): the
+  last salvaged message of a SIGKILLed MCAP recorder was 0.55-0.80 s older
+  than the kill, over three runs, at the default 1 s period.
+"""
+
+from __future__ import annotations
+
+import importlib
+import threading
+from collections.abc import Iterable
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import rclpy
+import yaml
+from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rclpy.context import Context
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+
+from improper_ros.bag.writer import BagWriter
+
+RECORD_DEPTH = 1000
+INFINITE_SEC, INFINITE_NSEC = 2147483647, 4294967295  # how rosbag2 writes an infinite duration
+
+
+def message_class(msgtype: str) -> Any:
+    """The rclpy message class for 'pkg/msg/Type' (rosidl_runtime_py if present)."""
+    try:
+        from rosidl_runtime_py.utilities import get_message
+
+        return get_message(msgtype)
+    except ImportError:
+        package, interface, name = msgtype.split("/")
+        return getattr(importlib.import_module(f"{package}.{interface}"), name)
+
+
+def _duration(nanoseconds: int) -> dict[str, int]:
+    sec, nsec = divmod(nanoseconds, 1_000_000_000)
+    if sec > INFINITE_SEC:
+        return {"sec": INFINITE_SEC, "nsec": INFINITE_NSEC}
+    return {"sec": sec, "nsec": nsec}
+
+
+def offered_qos_yaml(profiles: Iterable[QoSProfile]) -> str:
+    """The publishers' QoS profiles as rosbag2 stores them (YAML list, enum values)."""
+    entries = [
+        {
+            "history": int(q.history),
+            "depth": q.depth,
+            "reliability": int(q.reliability),
+            "durability": int(q.durability),
+            "deadline": _duration(q.deadline.nanoseconds),
+            "lifespan": _duration(q.lifespan.nanoseconds),
+            "liveliness": int(q.liveliness),
+            "liveliness_lease_duration": _duration(q.liveliness_lease_duration.nanoseconds),
+            "avoid_ros_namespace_conventions": q.avoid_ros_namespace_conventions,
+        }
+        for q in profiles
+    ]
+    return yaml.safe_dump(entries, default_flow_style=False).strip() if entries else ""
+
+
+def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
+    """Reliable keep-last 1000, adapted so every offered profile is compatible."""
+    reliability = ReliabilityPolicy.RELIABLE
+    if offered and all(q.reliability == ReliabilityPolicy.BEST_EFFORT for q in offered):
+        reliability = ReliabilityPolicy.BEST_EFFORT
+    durability = DurabilityPolicy.VOLATILE
+    if offered and all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered):
+        durability = DurabilityPolicy.TRANSIENT_LOCAL
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST,
+        depth=RECORD_DEPTH,
+        reliability=reliability,
+        durability=durability,
+    )
+
+
+class RecorderNode(Node):
+    """Subscribes to the requested (or all) topics and writes their CDR to a bag."""
+
+    def __init__(self, **node_options: Any) -> None:
+        super().__init__("recorder", **node_options)
+        self.declare_parameter(
+            "topics",
+            Parameter.Type.STRING_ARRAY,
+            ParameterDescriptor(
+                type=ParameterType.PARAMETER_STRING_ARRAY,
+                description="topics to record; empty or unset records every topic in the graph",
+                read_only=True,
+            ),
+        )
+        self.declare_parameter(
+            "output",
+            "bag",
+            ParameterDescriptor(description="bag folder to create (must not exist)", read_only=True),
+        )
+        self.declare_parameter(
+            "storage",
+            "mcap",
+            ParameterDescriptor(description="storage plugin: mcap or sqlite3", read_only=True),
+        )
+        self.declare_parameter(
+            "discovery_period",
+            1.0,
+            ParameterDescriptor(description="seconds between looks for new topics", read_only=True),
+        )
+        self.declare_parameter(
+            "flush_period",
+            1.0,
+            ParameterDescriptor(description="seconds between flushes; bounds what a crash loses", read_only=True),
+        )
+        wanted = self.get_parameter("topics").value or []
+        self._wanted = {self.resolve_topic_name(name) for name in wanted if name}
+        storage = self.get_parameter("storage").value
+        if storage not in ("mcap", "sqlite3"):
+            raise ValueError(f"storage must be 'mcap' or 'sqlite3', not {storage!r}")
+        self.bag = BagWriter(Path(self.get_parameter("output").value), storage=storage).open()
+        self._recorded: dict[str, Any] = {}
+        self._lock = threading.Lock()  # writes and flushes may come from different executors
+        self.create_timer(self.get_parameter("discovery_period").value, self.discover)
+        self.create_timer(self.get_parameter("flush_period").value, self.flush)
+        self.discover()
+        self.get_logger().info(f"recording {sorted(self._wanted) or 'all topics'} to {self.bag.path} ({storage})")
+
+    def discover(self) -> None:
+        """Subscribe to every wanted topic that appeared in the graph since the last look."""
+        for name, types in self.get_topic_names_and_types():
+            if name in self._recorded or (self._wanted and name not in self._wanted):
+                continue
+            msgtype = types[0]
+            try:
+                message_type = message_class(msgtype)
+            except (ImportError, AttributeError, ValueError) as error:
+                self.get_logger().warning(f"cannot record {name} ({msgtype}): {error}")
+                self._recorded[name] = None  # do not retry every period
+                continue
+            offered = [info.qos_profile for info in self.get_publishers_info_by_topic(name)]
+            with self._lock:
+                self.bag.add_topic(name, msgtype, offered_qos_yaml(offered))
+            self._recorded[name] = self.create_subscription(
+                message_type,
+                name,
+                partial(self._on_message, name),
+                subscription_qos(offered),
+                raw=True,
+            )
+            self.get_logger().info(f"recording {name} [{msgtype}]")
+
+    def _on_message(self, topic: str, cdr_bytes: bytes) -> None:
+        with self._lock:
+            if self.bag is not None:
+                self.bag.write(topic, self.get_clock().now().nanoseconds, cdr_bytes)
+
+    def flush(self) -> None:
+        """Push what was recorded so far to disk."""
+        with self._lock:
+            if self.bag is not None:
+                self.bag.flush()
+
+    def close(self) -> None:
+        """Close the bag (index, footer, metadata.yaml); idempotent."""
+        with self._lock:
+            bag, self.bag = self.bag, None
+            if bag is not None:
+                bag.close()
+
+    def destroy_node(self) -> None:
+        self.close()
+        super().destroy_node()
+
+
+def record(
+    topics: Iterable[str] | None,
+    output: Path | str,
+    storage: str = "mcap",
+    stop_event: threading.Event | None = None,
+    discovery_period: float = 0.5,
+    flush_period: float = 1.0,
+) -> dict[str, int]:
+    """Record ``topics`` (None or empty: all) into ``output`` until ``stop_event`` is set.
+
+    Runs in the calling thread with its own rclpy context (uses the
+    environment's ROS_DOMAIN_ID); returns messages recorded per topic once the
+    bag is closed.
+    """
+    stop_event = stop_event or threading.Event()
+    context = Context()
+    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    overrides = [
+        Parameter("output", value=str(output)),
+        Parameter("storage", value=storage),
+        Parameter("discovery_period", value=float(discovery_period)),
+        Parameter("flush_period", value=float(flush_period)),
+    ]
+    topic_list = [t for t in (topics or []) if t]
+    if topic_list:
+        overrides.append(Parameter("topics", value=topic_list))
+    node = None
+    executor = SingleThreadedExecutor(context=context)
+    try:
+        node = RecorderNode(context=context, parameter_overrides=overrides)
+        executor.add_node(node)
+        while not stop_event.is_set() and context.ok():
+            executor.spin_once(timeout_sec=0.1)
+        counts = dict(node.bag.counts) if node.bag is not None else {}
+    finally:
+        if node is not None:
+            node.destroy_node()
+        executor.shutdown()
+        context.try_shutdown()
+    return counts
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = RecorderNode()
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except Exception:
+        # SIGTERM can invalidate the context while spin builds its wait set
+        # (rclpy raises RCLError then); that is a shutdown, anything else is not.
+        if rclpy.ok():
+            raise
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

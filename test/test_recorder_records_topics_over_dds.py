@@ -1,0 +1,129 @@
+"""The recorder node records real DDS traffic; SIGTERM closes the bag, SIGKILL loses <= ~1 s."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from improper_ros.bag.errors import BagError
+from improper_ros.bag.reader import read_messages, read_raw
+
+REPO = Path(__file__).resolve().parents[1]
+
+PUBLISHER = """
+import rclpy
+from rclpy.node import Node
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Int32
+
+rclpy.init()
+node = Node("counter_publisher")
+counter = node.create_publisher(Int32, "counter", 10)
+state = node.create_publisher(JointState, "state", 10)
+count = 0
+
+def tick():
+    global count
+    counter.publish(Int32(data=count))
+    if count % 5 == 0:
+        state.publish(JointState(name=["q0", "q1"], position=[float(count), 1.0]))
+    count += 1
+
+node.create_timer(0.02, tick)
+try:
+    rclpy.spin(node)
+except Exception:
+    pass
+"""
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
+
+@pytest.fixture
+def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
+    domain = str(os.getpid() % 20 + 60)
+    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
+    return {**os.environ, "ROS_DOMAIN_ID": domain}
+
+
+def _start_recorder(env: dict[str, str], output: Path, storage: str) -> subprocess.Popen:
+    command = [
+        sys.executable, "-m", "improper_ros.nodes.recorder_node", "--ros-args",
+        "-p", "topics:=[counter, /state]", "-p", f"output:={output}",
+        "-p", f"storage:={storage}", "-p", "discovery_period:=0.2",
+    ]  # fmt: skip
+    return subprocess.Popen(command, cwd=REPO, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+
+
+def _salvaged(path: Path) -> int:
+    try:
+        return sum(1 for _ in read_raw(path, ["counter"]))
+    except BagError as error:
+        return error.salvaged
+
+
+def _assert_consecutive(counts: list[int]) -> None:
+    assert counts, "no counter messages recorded"
+    assert counts == list(range(counts[0], counts[0] + len(counts)))
+
+
+def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict) -> None:
+    from improper_ros.nodes.recorder_node import record
+
+    publisher = subprocess.Popen([sys.executable, "-c", PUBLISHER], env=ros_env)
+    closed = _start_recorder(ros_env, tmp_path / "closed", "mcap")
+    killed = _start_recorder(ros_env, tmp_path / "killed", "mcap")
+    stop = threading.Event()
+    result: dict = {}
+    in_process = threading.Thread(
+        target=lambda: result.update(record(["counter", "state"], tmp_path / "inproc", "sqlite3", stop))
+    )
+    in_process.start()
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and _salvaged(tmp_path / "killed") < 60:
+            time.sleep(0.3)
+        time.sleep(0.5)
+        killed_at_ns = time.time_ns()
+        killed.send_signal(signal.SIGKILL)
+        closed.send_signal(signal.SIGTERM)
+        stop.set()
+        assert closed.wait(timeout=15) == 0, closed.stderr.read()
+        killed.wait(timeout=15)
+        in_process.join(timeout=15)
+    finally:
+        for process in (publisher, closed, killed):
+            if process.poll() is None:
+                process.kill()
+                process.wait()
+        stop.set()
+
+    # SIGTERM: a complete bag with metadata.yaml, every message in sequence, offered QoS kept.
+    assert (tmp_path / "closed" / "metadata.yaml").exists()
+    messages = list(read_messages(tmp_path / "closed"))
+    _assert_consecutive([m.message.data for m in messages if m.topic == "/counter"])
+    states = [m.message for m in messages if m.topic == "/state"]
+    assert states and list(states[0].name) == ["q0", "q1"]
+    assert (tmp_path / "closed" / "metadata.yaml").read_text().count("reliability: reliable") == 2
+
+    # SIGKILL: no footer, no metadata.yaml; salvaged messages end at most ~1 s before the kill.
+    salvaged = []
+    with pytest.raises(BagError, match="footer"):
+        for message in read_messages(tmp_path / "killed", ["counter"]):
+            salvaged.append(message)
+    _assert_consecutive([m.message.data for m in salvaged])
+    lost_s = (killed_at_ns - salvaged[-1].timestamp_ns) / 1e9
+    print(f"SIGKILLed recorder lost the last {lost_s:.2f} s")
+    assert lost_s < 1.5
+
+    # In-process record(): returns counts that match the closed sqlite3 bag.
+    inproc = [m.message.data for m in read_messages(tmp_path / "inproc") if m.topic == "/counter"]
+    _assert_consecutive(inproc)
+    assert result["/counter"] == len(inproc)

@@ -1,0 +1,108 @@
+"""Messages in and out of numpy, with the checks that keep bad input out.
+
+Every function raises InputRejected with a reason instead of letting a NaN,
+a wrong size or an unknown type reach the learner or the actuator.
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+from std_msgs.msg import Float64MultiArray, MultiArrayDimension
+
+
+class InputRejected(ValueError):
+    """A message that must not be used; str() says why."""
+
+
+def import_message_type(name: str) -> type:
+    """'std_msgs/msg/Int32' (or 'std_msgs/Int32') -> the message class."""
+    parts = name.split("/")
+    if len(parts) == 2:
+        parts = [parts[0], "msg", parts[1]]
+    if len(parts) != 3 or not all(parts):
+        raise ValueError(f"message type {name!r} is not of the form package/msg/Type")
+    try:
+        module = importlib.import_module(f"{parts[0]}.{parts[1]}")
+        return getattr(module, parts[2])
+    except (ImportError, AttributeError):
+        raise ValueError(f"message type {name!r} is not installed") from None
+
+
+def state_to_array(msg: Any, expected_size: int = 0) -> np.ndarray:
+    """JointState -> [positions..., velocities...]; Float64MultiArray -> data."""
+    if hasattr(msg, "position"):
+        values = list(msg.position) + list(msg.velocity)
+    elif hasattr(msg, "data"):
+        values = list(msg.data)
+    else:
+        raise InputRejected(f"unsupported state type {type(msg).__name__}")
+    state = np.asarray(values, dtype=float)
+    if state.size == 0:
+        raise InputRejected("empty state")
+    if expected_size and state.size != expected_size:
+        raise InputRejected(f"state has {state.size} values, expected {expected_size}")
+    if not np.all(np.isfinite(state)):
+        raise InputRejected("state holds NaN or inf")
+    return state
+
+
+def check_reward(value: float) -> float:
+    if not math.isfinite(value):
+        raise InputRejected("reward is NaN or inf")
+    return float(value)
+
+
+def numeric_fields(msg: Any) -> list[str]:
+    """Names of the numeric payload fields that command_limits apply to."""
+    if hasattr(msg, "linear") and hasattr(msg, "angular"):
+        return ["linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"]
+    if hasattr(msg, "twist") and hasattr(msg.twist, "linear"):
+        return ["twist.linear.x", "twist.linear.y", "twist.linear.z",
+                "twist.angular.x", "twist.angular.y", "twist.angular.z"]
+    if hasattr(msg, "data"):
+        return ["data"]
+    return []
+
+
+def _get(msg: Any, path: str) -> Any:
+    for part in path.split("."):
+        msg = getattr(msg, part)
+    return msg
+
+
+def _set(msg: Any, path: str, value: Any) -> None:
+    *head, last = path.split(".")
+    for part in head:
+        msg = getattr(msg, part)
+    setattr(msg, last, value)
+
+
+def check_command(msg: Any, limits: Sequence[float] = ()) -> Any:
+    """Reject non-finite numeric commands; clamp to limits = [low, high] (all fields) if given."""
+    for path in numeric_fields(msg):
+        value = _get(msg, path)
+        values = np.asarray(value, dtype=float).ravel()
+        if not np.all(np.isfinite(values)):
+            raise InputRejected(f"command field {path} holds NaN or inf")
+        if len(limits) == 2:
+            low, high = limits
+            if isinstance(value, int):
+                _set(msg, path, int(min(max(value, math.ceil(low)), math.floor(high))))
+            elif isinstance(value, float):
+                _set(msg, path, float(min(max(value, low), high)))
+            else:
+                _set(msg, path, np.clip(values, low, high).tolist())
+    return msg
+
+
+def labelled_array(values: Sequence[float], labels: Sequence[str]) -> Float64MultiArray:
+    """Float64MultiArray whose single dimension's label is the comma-joined names."""
+    msg = Float64MultiArray()
+    msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(values), stride=len(values))]
+    msg.data = [float(v) for v in values]
+    return msg

@@ -1,0 +1,55 @@
+"""One queue scheduler as a black-box controller node.
+
+Reads `state` (queue lengths) and answers every state with one std_msgs/Int32
+on `controllers/<name>/command`: the index of the schedule to serve.
+"""
+
+from __future__ import annotations
+
+import rclpy
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Int32
+
+from improper_ros.envs.queues import NETWORKS
+from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class QueueControllerNode(Node):
+    def __init__(self) -> None:
+        super().__init__("queue_controller")
+        d = self.declare_parameter
+        d("name", "serve0", ParameterDescriptor(description="publishes on controllers/<name>/command", read_only=True))
+        d("policy", "serve:0", ParameterDescriptor(description=f"one of {', '.join(POLICY_KINDS)}", read_only=True))
+        d("network", "two_queue", ParameterDescriptor(description=f"one of {', '.join(NETWORKS)}", read_only=True))
+        d("tie_break", "random", ParameterDescriptor(description=f"one of {', '.join(TIE_BREAKS)}", read_only=True))
+        d("seed", 0, ParameterDescriptor(description="tie-breaking seed", read_only=True))
+        p = lambda name: self.get_parameter(name).value  # noqa: E731
+        self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
+        self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RELIABLE)
+        self.create_subscription(JointState, "state", self._on_state, RELIABLE)
+
+    def _on_state(self, msg: JointState) -> None:
+        queues = [int(round(q)) for q in msg.position]
+        self.publisher.publish(Int32(data=self.policy(queues)))
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = QueueControllerNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,121 @@
+"""Queue network simulator bridge, lock-step with its command.
+
+Publishes the state (sensor_msgs/JointState: names q0..q{N-1}, position =
+queue lengths, stamped with sim time) and waits for one std_msgs/Int32
+command (index of the schedule to serve); then steps once, publishes the
+reward (std_msgs/Float64, -sum Q) *before* the next state, and /clock.
+"""
+
+from __future__ import annotations
+
+import rclpy
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.executors import ExternalShutdownException
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Int32
+
+from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class QueueSimNode(Node):
+    def __init__(self) -> None:
+        super().__init__("queue_sim")
+        d = self.declare_parameter
+        d("network", "two_queue", ParameterDescriptor(
+            description=f"conflict graph: {', '.join(NETWORKS)}", read_only=True))
+        d("rates", [0.4, 0.4], ParameterDescriptor(description="Bernoulli arrival rate per queue", read_only=True))
+        d("switch_at", -1, ParameterDescriptor(description="slot at which rates_after start; -1 = never",
+                                               read_only=True))
+        d("rates_after", [0.0], ParameterDescriptor(description="arrival rates from switch_at on", read_only=True))
+        d("buffer", 1000, ParameterDescriptor(
+            description="queue capacity; arrivals beyond are dropped", read_only=True,
+            integer_range=[IntegerRange(from_value=1, to_value=10**9)]))
+        d("seed", 0, ParameterDescriptor(description="arrival seed", read_only=True))
+        d("max_steps", 0, ParameterDescriptor(description="stop after this many slots; 0 = run forever"))
+        d("slot_seconds", 0.01, ParameterDescriptor(
+            description="sim time per slot, published on /clock", read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=1e-6, to_value=3600.0)]))
+        d("min_subscribers", 1, ParameterDescriptor(
+            description="wait for this many state subscribers before the first state", read_only=True))
+        d("resend_period", 1.0, ParameterDescriptor(
+            description="re-publish the current state if no command came for this long (start-up races)"))
+        p = lambda name: self.get_parameter(name).value  # noqa: E731
+        changes = ()
+        if p("switch_at") >= 0:
+            changes = (RatePhase(int(p("switch_at")), tuple(p("rates_after"))),)
+        self.env = QueueNetwork(QueueNetworkConfig(
+            rates=tuple(p("rates")), schedules=NETWORKS[p("network")], buffer=int(p("buffer")),
+            rate_changes=changes), seed=int(p("seed")))
+        self.names = [f"q{i}" for i in range(self.env.num_queues)]
+        self.queues = self.env.reset()
+        self.slot_ns = int(p("slot_seconds") * 1e9)
+        self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
+        self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        self.create_subscription(Int32, "command", self._on_command, RELIABLE)
+        self.started = False
+        self.finished = False
+        self.last_publish = self.get_clock().now()
+        self.create_timer(0.05, self._watchdog)
+
+    def _stamp(self):
+        ns = self.env.slot * self.slot_ns
+        return rclpy.time.Time(nanoseconds=ns).to_msg()
+
+    def _publish_state(self) -> None:
+        stamp = self._stamp()
+        self.clock_pub.publish(Clock(clock=stamp))
+        msg = JointState(name=self.names, position=[float(q) for q in self.queues])
+        msg.header.stamp = stamp
+        self.state_pub.publish(msg)
+        self.last_publish = self.get_clock().now()
+
+    def _watchdog(self) -> None:
+        if self.finished:
+            return
+        if not self.started:
+            wanted = self.get_parameter("min_subscribers").value
+            if self.state_pub.get_subscription_count() >= wanted and self.count_publishers("command") >= 1:
+                self.started = True
+                self._publish_state()
+            return
+        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
+        if idle > self.get_parameter("resend_period").value:
+            self._publish_state()
+
+    def _on_command(self, msg: Int32) -> None:
+        if not self.started or self.finished:
+            return
+        try:
+            reward, self.queues = self.env.step(int(msg.data))
+        except ValueError as error:
+            self.get_logger().warn(f"ignored command: {error}", throttle_duration_sec=5.0)
+            return
+        self.reward_pub.publish(Float64(data=reward))
+        max_steps = self.get_parameter("max_steps").value
+        if max_steps and self.env.slot >= max_steps:
+            self.finished = True
+            self.get_logger().info(f"finished {self.env.slot} slots")
+            return
+        self._publish_state()
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = QueueSimNode()
+    try:
+        rclpy.spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -37,6 +37,7 @@ class QueueSimNode(Node):
             integer_range=[IntegerRange(from_value=1, to_value=10**9)]))
         d("seed", 0, ParameterDescriptor(description="arrival seed", read_only=True))
         d("max_steps", 0, ParameterDescriptor(description="stop after this many slots; 0 = run forever"))
+        d("exit_when_done", True, ParameterDescriptor(description="exit the process after max_steps slots"))
         d("slot_seconds", 0.01, ParameterDescriptor(
             description="sim time per slot, published on /clock", read_only=True,
             floating_point_range=[FloatingPointRange(from_value=1e-6, to_value=3600.0)]))
@@ -109,7 +110,8 @@ def main(args: list[str] | None = None) -> None:
     rclpy.init(args=args)
     node = QueueSimNode()
     try:
-        rclpy.spin(node)
+        while rclpy.ok() and not (node.finished and node.get_parameter("exit_when_done").value):
+            rclpy.spin_once(node, timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

@@ -1,0 +1,36 @@
+# Two commands do everything on a fresh machine: `make demo` and `make test`.
+PYTHON ?= python3.11
+VENV ?= .venv
+PY := $(VENV)/bin/python
+STEPS ?= 20000
+STAMP := $(VENV)/.installed
+SOURCES := $(shell find improper_ros config launch urdf resource -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
+
+.PHONY: setup demo demo-cartpole test lint bench paper clean
+
+$(STAMP): $(SOURCES)
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	$(PY) -m pip install --quiet --no-deps --force-reinstall --no-build-isolation .
+	touch $@
+
+setup: $(STAMP)
+
+demo: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo queue --steps $(STEPS)
+
+demo-cartpole: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo cartpole
+
+test: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) -m pytest -q test
+
+lint: setup
+	$(VENV)/bin/ruff check improper_ros test bench
+
+bench: setup
+	$(PY) bench/core_ticks_per_second.py
+
+clean:
+	rm -rf build *.egg-info

@@ -1,0 +1,66 @@
+"""`improper-ros experiment ...`: in-process reproductions (no ROS), with progress bars."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+from improper_ros.core.learners import LEARNER_ALGORITHMS
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser("experiment", help="in-process experiments of the paper")
+    experiments = parser.add_subparsers(dest="experiment", required=True)
+    queue = experiments.add_parser("queue", help="queue network with base schedulers, mixed by a learner")
+    queue.add_argument("--rates", type=float, nargs="+", default=[0.4, 0.4])
+    queue.add_argument("--controllers", nargs="+", default=["serve:0", "serve:1"],
+                       help="serve:<q>[+<q>], lqf, max_weight, mer")
+    queue.add_argument("--network", default="two_queue", help="two_queue or path4")
+    queue.add_argument("--algorithm", choices=LEARNER_ALGORITHMS, default="nac")
+    queue.add_argument("--variant", choices=("robust", "paper"), default="robust")
+    queue.add_argument("--steps", type=int, default=20_000)
+    queue.add_argument("--seeds", type=int, default=10)
+    queue.add_argument("--theta-init", type=float, nargs="+", default=None)
+    queue.add_argument("--switch-at", type=int, default=None)
+    queue.add_argument("--rates-after", type=float, nargs="+", default=None)
+    queue.add_argument("--tie-break", default="random", choices=("random", "max_weight", "first"))
+    queue.add_argument("--buffer", type=int, default=1000)
+    queue.add_argument("--json", type=Path, default=None, help="write the runs as JSON here")
+    queue.add_argument("--plot", type=Path, default=None, help="write a probabilities PNG here")
+    queue.set_defaults(func=run_queue_command)
+    try:
+        from improper_ros.experiments.cartpole_cli import register as register_cartpole
+    except ImportError:
+        return
+    register_cartpole(experiments)
+
+
+def run_queue_command(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.queue_experiment import QueueExperiment, run_experiment
+
+    experiment = QueueExperiment(
+        rates=args.rates, controllers=args.controllers, algorithm=args.algorithm, steps=args.steps,
+        seeds=args.seeds, network=args.network, buffer=args.buffer, theta_init=args.theta_init,
+        switch_at=args.switch_at, rates_after=args.rates_after, tie_break=args.tie_break,
+        settings={"variant": args.variant},
+    )
+    with tqdm(total=args.steps * args.seeds, desc="queue experiment", unit="tick", unit_scale=True) as bar:
+        result = run_experiment(experiment, progress=bar.update)
+    for run in result["runs"]:
+        probs = ", ".join(f"{p:.3f}" for p in run["final_probabilities"])
+        line = f"seed {run['seed']}: pi = [{probs}], mean backlog {run['mean_backlog']:.2f}"
+        if "steps_to_within_0.05" in run:
+            line += f", steps to within 0.05 of best fixed: {run['steps_to_within_0.05']}"
+        print(line)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(result))
+    if args.plot is not None:
+        from improper_ros.experiments.queue_plots import plot_probabilities
+
+        plot_probabilities(result, args.plot)
+    return 0

@@ -1,0 +1,42 @@
+"""`improper-ros demo queue`: the main job, as real ROS processes."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+
+def register(subparsers: Any) -> None:
+    parser = subparsers.add_parser("demo", help="run a demo as ROS processes, record a bag, write a report")
+    demos = parser.add_subparsers(dest="demo", required=True)
+    queue = demos.add_parser("queue", help="two-queue system, serve:0 and serve:1, mixed online by the mixer")
+    queue.add_argument("--steps", type=int, default=20_000, help="simulated slots (default 20000)")
+    queue.add_argument("--seed", type=int, default=0)
+    queue.add_argument("--runs", type=Path, default=Path("runs"), help="folder for runs/<timestamp>/")
+    queue.add_argument("--domain-id", type=int, default=None,
+                       help="ROS_DOMAIN_ID for the demo's graph (default: derived from the pid, 100-199)")
+    queue.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
+    queue.add_argument("--json", action="store_true", help="print the summary as JSON")
+    queue.set_defaults(func=run)
+    try:
+        from improper_ros.experiments.cartpole_cli import register_demo
+    except ImportError:
+        return
+    register_demo(demos)
+
+
+def run(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.queue_demo import run_queue_demo
+
+    domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
+    summary = run_queue_demo(args.steps, args.runs, domain, seed=args.seed, storage=args.storage)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        probs = ", ".join(f"{k}={v:.3f}" for k, v in summary.get("final_probabilities", {}).items())
+        print(f"run: {summary['run_dir']}\nfinal probabilities: {probs}\n"
+              f"mean backlog (last 20%): {summary.get('mean_backlog')}\nreport: {summary['run_dir']}/report.md")
+    return 0

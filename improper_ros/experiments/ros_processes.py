@@ -1,0 +1,74 @@
+"""Start package nodes as real processes on a private ROS domain, and stop them cleanly.
+
+Used by the demos and the integration tests, so both run the graph the way
+`ros2 run` would: one process per node, talking over DDS.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+
+def package_config(name: str) -> Path:
+    """config/<name> from the installed share folder, else from the source tree."""
+    try:
+        from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
+
+        installed = Path(get_package_share_directory("improper_ros")) / "config" / name
+        if installed.exists():
+            return installed
+    except (ImportError, PackageNotFoundError):
+        pass
+    return Path(__file__).resolve().parents[2] / "config" / name
+
+
+def ros_environment(domain_id: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env["ROS_DOMAIN_ID"] = str(domain_id)
+    env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
+class NodeProcess:
+    """One node: python -m improper_ros.nodes.<module> --ros-args ..."""
+
+    def __init__(self, module: str, ros_args: Sequence[str], domain_id: int, log: Path | None = None,
+                 name: str | None = None) -> None:
+        self.name = name or module
+        self.log_path = log
+        args = [sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *ros_args]
+        out = open(log, "w") if log is not None else subprocess.DEVNULL  # noqa: SIM115 - closed in stop()
+        self._out = out
+        self.process = subprocess.Popen(args, env=ros_environment(domain_id), stdout=out, stderr=subprocess.STDOUT)
+
+    def alive(self) -> bool:
+        return self.process.poll() is None
+
+    def stop(self, timeout: float = 10.0) -> int:
+        """SIGINT (a clean rclpy shutdown: checkpoints and bags are closed), then SIGKILL."""
+        if self.alive():
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+        if self._out is not subprocess.DEVNULL:
+            self._out.close()
+        return self.process.returncode
+
+    def kill(self) -> None:
+        """SIGKILL: what a crash looks like."""
+        self.process.kill()
+        self.process.wait()
+
+
+def stop_all(processes: Sequence[NodeProcess]) -> None:
+    for process in reversed(processes):
+        process.stop()

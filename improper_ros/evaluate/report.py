@@ -1,0 +1,132 @@
+"""Offline report of a mixer run: summary.json, report.md and PNG plots from a bag.
+
+Works on any bag holding the mixer's topics (see ``run_data``); topics that
+are absent just leave their metrics null and their plots out.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from improper_ros.evaluate import metrics, plots
+from improper_ros.evaluate.run_data import RunData, load_run
+
+DEFAULT_GAMMA = 0.9
+
+
+def summarise(run: RunData, gamma: float = DEFAULT_GAMMA) -> dict[str, Any]:
+    """The numbers of summary.json (see write_report)."""
+    count = len(run.controllers)
+    final = run.probabilities[-1] if len(run.probabilities) else np.zeros(0)
+    c_trajectory = metrics.c_t(run.probabilities)
+    usage = metrics.usage(run.selected, count)
+    queues = run.state_positions if run.is_queue_state else np.zeros((0, 0))
+    angles = run.state_positions[:, 1] if run.is_cartpole_state else np.zeros(0)
+    return {
+        "controllers": run.controllers,
+        "topics": run.topics,
+        "steps": int(len(run.selected)),
+        "probability_messages": int(len(run.probabilities)),
+        "final_probabilities": {n: float(p) for n, p in zip(run.controllers, final, strict=False)},
+        "usage": {name: float(u) for name, u in zip(run.controllers, usage, strict=True)},
+        "mean_reward": float(np.mean(run.rewards)) if len(run.rewards) else None,
+        "gamma": gamma,
+        "discounted_return": metrics.discounted_return(run.rewards, gamma) if len(run.rewards) else None,
+        "c_t": float(c_trajectory[-1]) if len(c_trajectory) else None,
+        "c_t_support": [run.controllers[i] for i in metrics.support(final)],
+        "state_kind": "queues"
+        if run.is_queue_state
+        else "cartpole"
+        if run.is_cartpole_state
+        else ("other" if run.state_names else None),
+        "mean_backlog": metrics.mean_backlog(queues) if run.is_queue_state else None,
+        "upright_fraction": metrics.upright_fraction(angles) if run.is_cartpole_state else None,
+        "diagnostics": metrics.diagnostic_counts(run.diagnostics) if run.diagnostics else None,
+        "damage": run.damage,
+    }
+
+
+def _plots(run: RunData, summary: dict[str, Any], out_dir: Path) -> list[Path]:
+    written = []
+    if len(run.probabilities):
+        written.append(
+            plots.plot_probabilities(
+                run.probabilities,
+                run.controllers,
+                metrics.c_t(run.probabilities),
+                out_dir / "probabilities.png",
+            )
+        )
+    if len(run.selected) and run.controllers:
+        usage = np.array([summary["usage"][n] for n in run.controllers])
+        written.append(plots.plot_usage(usage, run.controllers, out_dir / "usage.png"))
+    if run.is_queue_state and len(run.state_positions):
+        written.append(plots.plot_queues(run.state_positions, run.state_names, out_dir / "backlog.png"))
+    if run.is_cartpole_state and len(run.state_positions):
+        written.append(
+            plots.plot_pole_angle(run.state_positions[:, 1], metrics.UPRIGHT_ANGLE, out_dir / "pole_angle.png")
+        )
+    if len(run.rewards):
+        written.append(plots.plot_reward(run.rewards, out_dir / "reward.png"))
+    return written
+
+
+def _markdown(bag: Path, summary: dict[str, Any], images: list[Path]) -> str:
+    def number(value: Any) -> str:
+        return "n/a" if value is None else f"{value:.4g}"
+
+    lines = [f"# Mixer run report: `{bag}`", ""]
+    if summary["damage"]:
+        lines += [f"**Bag is damaged; the report covers what was salvaged.** {summary['damage']}", ""]
+    lines += [
+        f"- ticks (mixer/selected): {summary['steps']}",
+        f"- mean reward: {number(summary['mean_reward'])}",
+        f"- discounted return (gamma={summary['gamma']}): {number(summary['discounted_return'])}",
+        f"- c_t (final, support {', '.join(summary['c_t_support']) or 'none'}): {number(summary['c_t'])}",
+    ]
+    if summary["mean_backlog"] is not None:
+        lines.append(f"- mean backlog (last 20% of states): {number(summary['mean_backlog'])}")
+    if summary["upright_fraction"] is not None:
+        lines.append(f"- upright fraction (|theta| < 12 deg): {number(summary['upright_fraction'])}")
+    if summary["diagnostics"]:
+        for key, value in summary["diagnostics"].items():
+            lines.append(f"- diagnostics {key}: {value:g}")
+    lines += ["", "| controller | final probability | usage |", "|---|---|---|"]
+    for name in summary["controllers"]:
+        probability = summary["final_probabilities"].get(name)
+        lines.append(f"| {name} | {number(probability)} | {number(summary['usage'].get(name))} |")
+    lines.append("")
+    lines += [f"![{image.stem}]({image.name})" for image in images]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(
+    bag_path: Path | str,
+    out_dir: Path | str,
+    gamma: float = DEFAULT_GAMMA,
+    namespace: str | None = None,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """Write ``report.md``, ``summary.json`` and PNG plots into ``out_dir``; return the summary.
+
+    summary.json: ``steps`` (count of mixer/selected), ``final_probabilities``
+    (last mixer/probabilities message), ``usage`` (fraction of ticks each
+    controller was selected), ``mean_reward``, ``discounted_return`` (sum of
+    gamma^t r_t from the first reward; gamma default 0.9), ``c_t`` (final value
+    of the running minimum of the smallest probability on the final mixture's
+    support, p > 0.01), ``mean_backlog`` (queue states only), ``upright_fraction``
+    (cartpole only), ``diagnostics`` (stale/rejected counters) and ``damage``.
+    """
+    bag_path, out_dir = Path(bag_path), Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    run = load_run(bag_path, namespace=namespace, progress=progress)
+    summary = summarise(run, gamma)
+    images = _plots(run, summary, out_dir)
+    summary["plots"] = [image.name for image in images]
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    (out_dir / "report.md").write_text(_markdown(bag_path, summary, images), encoding="utf-8")
+    return summary

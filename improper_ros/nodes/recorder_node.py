@@ -120,7 +120,7 @@ class RecorderNode(Node):
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__("recorder", **node_options)
-        self.declare_parameter(
+        topics_parameter = self.declare_parameter(
             "topics",
             Parameter.Type.STRING_ARRAY,
             ParameterDescriptor(
@@ -149,7 +149,7 @@ class RecorderNode(Node):
             1.0,
             ParameterDescriptor(description="seconds between flushes; bounds what a crash loses", read_only=True),
         )
-        wanted = self.get_parameter("topics").value or []
+        wanted = topics_parameter.value or []  # None when unset: get_parameter would raise
         self._wanted = {self.resolve_topic_name(name) for name in wanted if name}
         storage = self.get_parameter("storage").value
         if storage not in ("mcap", "sqlite3"):

@@ -225,7 +225,7 @@ def record(
     """
     stop_event = stop_event or threading.Event()
     context = Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
     overrides = [
         Parameter("output", value=str(output)),
         Parameter("storage", value=storage),

@@ -144,7 +144,7 @@ def play(
 ) -> int:
     """Play a bag in the calling thread with its own rclpy context; returns messages published."""
     context = Context()
-    rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
+    rclpy.init(args=[], context=context, signal_handler_options=SignalHandlerOptions.NO)
     overrides = [
         Parameter("bag", value=str(path)),
         Parameter("rate", value=float(rate)),

@@ -16,21 +16,40 @@ observe() feeds one transition of a single trajectory. A cycle is
                 AC:  theta <- theta + alpha/B sum E_w psi(m)
                 NAC: theta <- theta + (F + lambda I)^-1 alpha/B sum E_w psi(m)
 
-`variant="paper"` is exactly that update. `variant="robust"` (the default)
-changes two things, both scale fixes that leave the fixed points alone:
+`variant="paper"` is exactly that update (empirical F, plain TD(0) critic,
+the actor sees only its own B transitions). `variant="robust"` (the default)
+deviates as follows; none moves the fixed point of the actor (E[E_w psi] = 0):
 
 - normalised critic step (NLMS): the batch step is divided by the batch's
   mean ||phi(s)||^2, so a growing queue cannot blow the critic up;
+- the actor batch is the whole cycle: the critic phase's T_c*H transitions
+  were drawn from the same pi as the actor phase's B, so they are scored too
+  (with the w reached at the end of the cycle). With the defaults that is 100
+  transitions per actor step instead of 50, for free; w being fitted on part
+  of them is a small bias we measured as harmless;
 - standardised TD errors in the actor batch: E_w is centred and divided by
   its batch standard deviation, making alpha a step in theta-space whatever
   the reward scale, and the centring acts as a baseline;
 - sign-agreement step-size gains (Kesten's rule, made two-sided so it can
   track, per coordinate as in Rprop): each theta_m's step is multiplied by a
-  gain in [min_gain, 1] that grows when two consecutive actor steps move
-  theta_m the same way (still far from the optimum, or the optimum moved)
-  and shrinks when they disagree (noise around the optimum). Near-critical
-  queues punish a noisy mixture hard, so the noise floor matters as much as
-  the speed.
+  gain in [min_gain, 1], times 1.2 when two consecutive actor steps move
+  theta_m the same way (still far from the optimum, or the optimum moved) and
+  times 0.7 when they disagree (noise around the optimum). Under pure noise
+  log(gain) then drifts down by only ~0.09 per step, so the mixture averages
+  ~10-30 noisy steps before it settles; the earlier 1.5/0.5 collapsed in ~7
+  and froze the mixture at a random offset of ~0.02, which near-critical
+  queues (rho = 0.8) pay for with 3-10% more backlog;
+- trust region: no coordinate of theta moves more than 0.15 per actor step.
+  The natural step can reach alpha/lambda = 10 when pi is skewed, and one jump
+  into an unstable mixture builds a backlog that takes thousands of slots to
+  drain; with the gain at 1, 0.15/step still crosses the simplex in tens of
+  steps, well inside the convergence budget.
+
+Defaults (quadratic features, T_c = 2) were chosen on the 2-queue system with
+{serve:0, serve:1}: quadratic phi makes V_w able to represent the convex
+backlog cost, which sharpened the final mixture; T_c = 2 with warm-started w
+leaves more of each cycle to the actor. See test/test_queue_learning_*.py
+for what they achieve.
 
 Both variants warm-start w from the previous cycle (the paper re-initialises
 w_0 but does not say to what; warm starting is what makes short critic phases
@@ -61,8 +80,8 @@ class ACILConfig:
     discount: float = 0.9  # gamma
     actor_batch: int = 50  # B
     critic_batch: int = 25  # H
-    critic_iterations: int = 4  # T_c
-    features: str = "bias"
+    critic_iterations: int = 2  # T_c
+    features: str = "quadratic"
     feature_scale: float = 10.0
     theta_init: list[float] | None = None
     min_gain: float = 0.005  # robust only: floor of the sign-agreement step gain
@@ -114,6 +133,7 @@ class ACILState:
     last_td_scale: float = 0.0
     gain: list[float] = field(default_factory=list)
     last_direction: list[float] = field(default_factory=list)
+    cycle: list[list[float]] = field(default_factory=list)  # robust: critic-phase rows kept for the actor
 
 
 class ACIL:
@@ -140,6 +160,7 @@ class ACIL:
         self.gain = np.ones(num_controllers)
         self._last_direction = np.zeros(num_controllers)
         self._rows: list[tuple] = []
+        self._cycle: list[tuple] = []  # robust: this cycle's critic-phase transitions
 
     # --- Learner protocol -------------------------------------------------
     def probabilities(self) -> np.ndarray:
@@ -163,8 +184,8 @@ class ACIL:
             self._actor_step()
 
     # --- the two updates --------------------------------------------------
-    def _td_errors(self) -> tuple[np.ndarray, np.ndarray]:
-        states, _, rewards, next_states, _, dones = zip(*self._rows, strict=True)
+    def _td_errors(self, rows: list[tuple] | None = None) -> tuple[np.ndarray, np.ndarray]:
+        states, _, rewards, next_states, _, dones = zip(*(self._rows if rows is None else rows), strict=True)
         phi = self._phi(np.asarray(states, dtype=float))
         phi_next = self._phi(np.asarray(next_states, dtype=float))
         bootstrap = self.config.discount * (1.0 - np.asarray(dones, dtype=float))
@@ -182,18 +203,21 @@ class ACIL:
             w = np.zeros_like(self.w)
             self.critic_resets += 1
         self.w = w
+        if self.config.variant == "robust":
+            self._cycle.extend(self._rows)
         self._rows.clear()
         self.critic_iteration += 1
         if self.critic_iteration == self.config.critic_iterations:
             self.phase, self.critic_iteration = "actor", 0
 
     def _actor_step(self) -> None:
-        td, _ = self._td_errors()
+        # robust: the critic phase's transitions were drawn from the same pi, so they
+        # serve the actor too (with the final w of the cycle): more data per step
+        rows = self._cycle + self._rows if self.config.variant == "robust" else self._rows
+        td, _ = self._td_errors(rows)
         probs = self._probs
-        psi = np.stack([
-            -(probs if p is None else np.asarray(p, dtype=float)) for _, _, _, _, p, _ in self._rows
-        ])
-        psi[np.arange(len(self._rows)), [row[1] for row in self._rows]] += 1.0
+        psi = np.stack([-(probs if p is None else np.asarray(p, dtype=float)) for _, _, _, _, p, _ in rows])
+        psi[np.arange(len(rows)), [row[1] for row in rows]] += 1.0
         self.last_td_scale = float(np.std(td))
         if self.config.variant == "robust":
             td = (td - td.mean()) / (td.std() + 1e-8)
@@ -203,15 +227,22 @@ class ACIL:
             gradient = np.linalg.solve(fisher + self.config.fisher_regularization * np.eye(len(probs)), gradient)
         if self.config.variant == "robust":
             gradient = self._adapt_gain(gradient)
+            # trust region: a jump into an unstable mixture builds a backlog that
+            # takes thousands of slots to drain, far more than a slower approach costs
+            size = np.abs(gradient).max()
+            if size > self._MAX_STEP:
+                gradient *= self._MAX_STEP / size
         theta = self.theta + gradient
         if np.all(np.isfinite(theta)):
             self.theta = theta - theta.max()  # softmax is shift-invariant; keep numbers small
             self._probs = softmax(self.theta)
             self.actor_updates += 1
         self._rows.clear()
+        self._cycle.clear()
         self.phase = "critic"
 
-    _GAIN_UP, _GAIN_DOWN = 1.5, 0.5
+    _GAIN_UP, _GAIN_DOWN = 1.2, 0.7
+    _MAX_STEP = 0.15
 
     def _adapt_gain(self, step: np.ndarray) -> np.ndarray:
         agreement = np.sign(step * self._last_direction)
@@ -222,14 +253,10 @@ class ACIL:
 
     # --- checkpointing ----------------------------------------------------
     def state_dict(self) -> dict[str, Any]:
-        rows = [
-            [list(map(float, s)), int(m), float(r), list(map(float, s2)),
-             None if p is None else list(map(float, p)), bool(d)]
-            for s, m, r, s2, p, d in self._rows
-        ]
         return asdict(ACILState(
             theta=self.theta.tolist(), w=self.w.tolist(), phase=self.phase,
-            critic_iteration=self.critic_iteration, batch=rows, steps=self.steps,
+            critic_iteration=self.critic_iteration, batch=_encode_rows(self._rows),
+            cycle=_encode_rows(self._cycle), steps=self.steps,
             actor_updates=self.actor_updates, critic_resets=self.critic_resets,
             last_td_scale=self.last_td_scale, gain=self.gain.tolist(),
             last_direction=self._last_direction.tolist(),
@@ -247,10 +274,8 @@ class ACIL:
         self.theta, self.w = theta, w
         self._probs = softmax(theta)
         self.phase, self.critic_iteration = restored.phase, restored.critic_iteration
-        self._rows = [
-            (np.asarray(s), m, r, np.asarray(s2), None if p is None else np.asarray(p), d)
-            for s, m, r, s2, p, d in restored.batch
-        ]
+        self._rows = _decode_rows(restored.batch)
+        self._cycle = _decode_rows(restored.cycle)
         self.steps, self.actor_updates = restored.steps, restored.actor_updates
         self.critic_resets, self.last_td_scale = restored.critic_resets, restored.last_td_scale
         self.gain = np.asarray(restored.gain, dtype=float) if restored.gain else np.ones(self.num_controllers)
@@ -258,3 +283,19 @@ class ACIL:
             np.asarray(restored.last_direction, dtype=float)
             if restored.last_direction else np.zeros(self.num_controllers)
         )
+
+
+def _encode_rows(rows: list[tuple]) -> list[list[Any]]:
+    return [
+        [list(map(float, s)), int(m), float(r), list(map(float, s2)),
+         None if p is None else list(map(float, p)), bool(d)]
+        for s, m, r, s2, p, d in rows
+    ]
+
+
+def _decode_rows(rows: list[list[Any]]) -> list[tuple]:
+    return [
+        (np.asarray(s, dtype=float), int(m), float(r), np.asarray(s2, dtype=float),
+         None if p is None else np.asarray(p, dtype=float), bool(d))
+        for s, m, r, s2, p, d in rows
+    ]

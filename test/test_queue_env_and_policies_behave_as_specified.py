@@ -33,7 +33,7 @@ def test_buffer_caps_queues():
         reward, queues = env.step(2)
     assert queues == [3, 3] and reward == -6.0
     with pytest.raises(ValueError, match="buffer"):
-        QueueNetwork(QueueNetworkConfig(rates=(0.5,), buffer=0))
+        QueueNetwork(QueueNetworkConfig(rates=(0.5, 0.5), buffer=0))
 
 
 def test_bad_schedule_index_and_bad_configs_are_errors():

@@ -47,39 +47,50 @@ class CartpoleSimNode(Node):
         super().__init__("cartpole_sim")
         self._declare("urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path")
         self._declare("dt", 0.02, "seconds of simulated time per command", _float_range(1e-4, 1.0))
-        self._declare("substeps", 5, "physics steps per dt",
-                      integer_range=[IntegerRange(from_value=1, to_value=100, step=1)])
-        self._declare("max_steps", 500, "steps before the episode is truncated and reset",
-                      integer_range=[IntegerRange(from_value=1, to_value=10**9, step=1)])
-        self._declare("theta_limit_deg", 12.0, "fall when |theta| exceeds this",
-                      _float_range(0.1, 90.0))
+        self._declare(
+            "substeps", 5, "physics steps per dt", integer_range=[IntegerRange(from_value=1, to_value=100, step=1)]
+        )
+        self._declare(
+            "max_steps",
+            500,
+            "steps before the episode is truncated and reset",
+            integer_range=[IntegerRange(from_value=1, to_value=10**9, step=1)],
+        )
+        self._declare("theta_limit_deg", 12.0, "fall when |theta| exceeds this", _float_range(0.1, 90.0))
         self._declare("x_limit", 2.4, "fall when |x| exceeds this (m)", _float_range(0.01, 15.0))
         self._declare("initial_range", 0.05, "s_0 ~ U(-range, range)^4", _float_range(0.0, 1.0))
-        self._declare("fall_penalty", 100.0, "subtracted from the reward of a falling step",
-                      _float_range(0.0, 1e9))
-        self._declare("force_limit", 0.0, "clip |force| to this (N); 0 means no limit",
-                      _float_range(0.0, 1e6))
-        self._declare("actuator_noise_std", 0.0, "N(0, std^2) newtons added to each force",
-                      _float_range(0.0, 1e3))
-        self._declare("process_noise_std", 0.0, "N(0, std^2) added to both velocities per step",
-                      _float_range(0.0, 10.0))
+        self._declare("fall_penalty", 100.0, "subtracted from the reward of a falling step", _float_range(0.0, 1e9))
+        self._declare("force_limit", 0.0, "clip |force| to this (N); 0 means no limit", _float_range(0.0, 1e6))
+        self._declare("actuator_noise_std", 0.0, "N(0, std^2) newtons added to each force", _float_range(0.0, 1e3))
+        self._declare(
+            "process_noise_std", 0.0, "N(0, std^2) added to both velocities per step", _float_range(0.0, 10.0)
+        )
         self._declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)")
         self._declare("r", 0.1, "R in -(x^T Q x + R u^2)", _float_range(0.0, 1e6))
-        self._declare("seed", 0, "seed of initial states and noise",
-                      integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)])
+        self._declare(
+            "seed",
+            0,
+            "seed of initial states and noise",
+            integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)],
+        )
         self._declare("gui", False, "open the pybullet GUI")
-        self._declare("kick_period", 0.5, "republish s_0 this often until the first command",
-                      _float_range(0.01, 60.0))
+        self._declare("kick_period", 0.5, "republish s_0 this often until the first command", _float_range(0.01, 60.0))
 
         p = self._value
         force_limit = p("force_limit")
         config = CartpoleConfig(
-            urdf=p("urdf"), dt=p("dt"), substeps=p("substeps"), max_steps=p("max_steps"),
-            theta_limit=math.radians(p("theta_limit_deg")), x_limit=p("x_limit"),
-            initial_range=p("initial_range"), fall_penalty=p("fall_penalty"),
+            urdf=p("urdf"),
+            dt=p("dt"),
+            substeps=p("substeps"),
+            max_steps=p("max_steps"),
+            theta_limit=math.radians(p("theta_limit_deg")),
+            x_limit=p("x_limit"),
+            initial_range=p("initial_range"),
+            fall_penalty=p("fall_penalty"),
             force_limit=force_limit if force_limit > 0.0 else None,
             actuator_noise_std=p("actuator_noise_std"),
-            process_noise_std=p("process_noise_std"), gui=p("gui"),
+            process_noise_std=p("process_noise_std"),
+            gui=p("gui"),
         )
         q_diag = np.asarray(p("q_diag"), dtype=float)
         if q_diag.shape != (4,):

@@ -39,8 +39,19 @@ from improper_ros.policies.lqr import (
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 GAIN_PARAMETERS = (
-    "gain", "cart_mass", "pole_mass", "pole_half_length", "pole_inertia", "gravity", "dt",
-    "q_diag", "r", "perturbation_scale", "perturbation_sign", "seed", "force_limit",
+    "gain",
+    "cart_mass",
+    "pole_mass",
+    "pole_half_length",
+    "pole_inertia",
+    "gravity",
+    "dt",
+    "q_diag",
+    "r",
+    "perturbation_scale",
+    "perturbation_sign",
+    "seed",
+    "force_limit",
 )
 
 
@@ -57,17 +68,19 @@ class LqrControllerNode(Node):
         declare("cart_mass", 1.0, "m_k (kg)", _positive(1e3))
         declare("pole_mass", 0.1, "m_p (kg)", _positive(1e3))
         declare("pole_half_length", 0.5, "l (m), half the pole's length", _positive(100.0))
-        declare("pole_inertia", 0.0, "pole inertia about its centre; 0: uniform rod",
-                _positive(1e3))
+        declare("pole_inertia", 0.0, "pole inertia about its centre; 0: uniform rod", _positive(1e3))
         declare("gravity", 9.81, "g (m/s^2)", _positive(100.0))
         declare("dt", 0.02, "control period of the discretised model (s)", _positive(1.0))
         declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q of the LQR cost")
         declare("r", 0.1, "R of the LQR cost", _positive(1e6))
         declare("perturbation_scale", 0.0, "s in Delta_i = s |K_i| N(0, 1)", _positive(100.0))
-        declare("perturbation_sign", 1, "+1: K_opt + Delta, -1: K_opt - Delta",
-                integer_range=[IntegerRange(from_value=-1, to_value=1, step=2)])
-        declare("seed", 0, "seed of Delta",
-                integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)])
+        declare(
+            "perturbation_sign",
+            1,
+            "+1: K_opt + Delta, -1: K_opt - Delta",
+            integer_range=[IntegerRange(from_value=-1, to_value=1, step=2)],
+        )
+        declare("seed", 0, "seed of Delta", integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)])
         declare("force_limit", 0.0, "clip |u| to this (N); 0 means no limit", _positive(1e6))
 
         self.controller = self._design({})
@@ -106,17 +119,19 @@ class LqrControllerNode(Node):
             return LQRController(gain, limit)
         inertia = float(value("pole_inertia"))
         model = CartpoleModel(
-            cart_mass=float(value("cart_mass")), pole_mass=float(value("pole_mass")),
-            pole_half_length=float(value("pole_half_length")), gravity=float(value("gravity")),
+            cart_mass=float(value("cart_mass")),
+            pole_mass=float(value("pole_mass")),
+            pole_half_length=float(value("pole_half_length")),
+            gravity=float(value("gravity")),
             pole_inertia=inertia if inertia > 0.0 else None,
         )
         q_diag = np.asarray(value("q_diag"), dtype=float)
         if q_diag.shape != (4,) or np.any(q_diag < 0.0):
             raise ValueError(f"q_diag needs 4 non-negative entries, got {q_diag.tolist()}")
-        optimal = lqr_gain(linearised_model(model, float(value("dt"))), np.diag(q_diag),
-                           float(value("r")))
-        gain = perturbed_gain(optimal, float(value("perturbation_scale")),
-                              int(value("perturbation_sign")), int(value("seed")))
+        optimal = lqr_gain(linearised_model(model, float(value("dt"))), np.diag(q_diag), float(value("r")))
+        gain = perturbed_gain(
+            optimal, float(value("perturbation_scale")), int(value("perturbation_sign")), int(value("seed"))
+        )
         return LQRController(gain, limit)
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
@@ -137,12 +152,9 @@ class LqrControllerNode(Node):
     def _on_state(self, msg: JointState) -> None:
         try:
             x, theta = msg.name.index("x"), msg.name.index("theta")
-            state = np.array(
-                [msg.position[x], msg.velocity[x], msg.position[theta], msg.velocity[theta]]
-            )
+            state = np.array([msg.position[x], msg.velocity[x], msg.position[theta], msg.velocity[theta]])
         except (ValueError, IndexError):
-            self.get_logger().warning("state lacks joints 'x' and 'theta' with velocities",
-                                      throttle_duration_sec=5.0)
+            self.get_logger().warning("state lacks joints 'x' and 'theta' with velocities", throttle_duration_sec=5.0)
             return
         if not np.all(np.isfinite(state)):
             return

@@ -62,8 +62,14 @@ def numeric_fields(msg: Any) -> list[str]:
     if hasattr(msg, "linear") and hasattr(msg, "angular"):
         return ["linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"]
     if hasattr(msg, "twist") and hasattr(msg.twist, "linear"):
-        return ["twist.linear.x", "twist.linear.y", "twist.linear.z",
-                "twist.angular.x", "twist.angular.y", "twist.angular.z"]
+        return [
+            "twist.linear.x",
+            "twist.linear.y",
+            "twist.linear.z",
+            "twist.angular.x",
+            "twist.angular.y",
+            "twist.angular.z",
+        ]
     if hasattr(msg, "data"):
         return ["data"]
     return []

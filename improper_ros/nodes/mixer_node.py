@@ -48,12 +48,19 @@ REWARD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Learning outputs are for plots and bags: reliable.
 LEARNING_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber must see the current mixture (as cmd_vel_mux latches `active`).
-LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.TRANSIENT_LOCAL)
+LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 LEARNER_PARAMETERS = (
-    "variant", "actor_step_size", "critic_step_size", "fisher_regularization", "discount",
-    "actor_batch", "critic_batch", "critic_iterations", "min_gain", "theta_init",
+    "variant",
+    "actor_step_size",
+    "critic_step_size",
+    "fisher_regularization",
+    "discount",
+    "actor_batch",
+    "critic_batch",
+    "critic_iterations",
+    "min_gain",
+    "theta_init",
 )
 POSITIVE = FloatingPointRange(from_value=0.0, to_value=1e6)
 
@@ -66,8 +73,11 @@ class MixerNode(Node):
     def __init__(self) -> None:
         super().__init__("mixer")
         d = self.declare_parameter
-        d("controllers", ["serve0", "serve1"], _descriptor(
-            "Controller names; each publishes on controllers/<name>/command", read_only=True))
+        d(
+            "controllers",
+            ["serve0", "serve1"],
+            _descriptor("Controller names; each publishes on controllers/<name>/command", read_only=True),
+        )
         d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
         d("variant", "robust", _descriptor("ACIL update: robust (package default) or paper (exactly Alg. 2-3)"))
         d("actor_step_size", 1.0, _descriptor("alpha, actor step size", floating_point_range=[POSITIVE]))
@@ -86,18 +96,31 @@ class MixerNode(Node):
         d("learning_enabled", True, _descriptor("false freezes theta (still mixes)"))
         d("fixed_probabilities", [0.0], _descriptor("pi for algorithm=fixed; must sum to 1"))
         seconds = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
-        d("command_timeout", 0.5, _descriptor("seconds after which a silent controller is stale",
-                                              floating_point_range=seconds))
+        d(
+            "command_timeout",
+            0.5,
+            _descriptor("seconds after which a silent controller is stale", floating_point_range=seconds),
+        )
         d("fallback_controller", "", _descriptor("forwarded when no controller is fresh; empty = publish nothing"))
         d("tick", "state", _descriptor("state: one tick per state message (lock-step); timer: rate_hz", read_only=True))
-        d("rate_hz", 50.0, _descriptor("tick rate for tick=timer", read_only=True,
-                                       floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)]))
+        d(
+            "rate_hz",
+            50.0,
+            _descriptor(
+                "tick rate for tick=timer",
+                read_only=True,
+                floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)],
+            ),
+        )
         d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
         d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
         d("checkpoint_period", 1000, _descriptor("ticks between checkpoints", integer_range=batch_range))
         d("command_type", "std_msgs/msg/Int32", _descriptor("message type of every command topic", read_only=True))
-        d("state_type", "sensor_msgs/msg/JointState", _descriptor(
-            "sensor_msgs/msg/JointState or std_msgs/msg/Float64MultiArray", read_only=True))
+        d(
+            "state_type",
+            "sensor_msgs/msg/JointState",
+            _descriptor("sensor_msgs/msg/JointState or std_msgs/msg/Float64MultiArray", read_only=True),
+        )
         d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True))
         d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
 
@@ -123,8 +146,11 @@ class MixerNode(Node):
         self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS)
         for name in self.controllers:
             self.create_subscription(
-                self.command_type, f"controllers/{name}/command",
-                lambda msg, name=name: self._on_command(name, msg), COMMAND_QOS)
+                self.command_type,
+                f"controllers/{name}/command",
+                lambda msg, name=name: self._on_command(name, msg),
+                COMMAND_QOS,
+            )
         self.create_service(Trigger, "~/save", self._on_save)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -215,10 +241,14 @@ class MixerNode(Node):
         if self.core is None:
             learner = self._make_learner(state.size)
             core = MixerCore(
-                self.controllers, learner, seed=int(self._p("seed")),
+                self.controllers,
+                learner,
+                seed=int(self._p("seed")),
                 command_timeout=float(self._p("command_timeout")),
                 fallback_controller=self._p("fallback_controller"),
-                learning_enabled=bool(self._p("learning_enabled")), now=self._now(), state_dim=state.size,
+                learning_enabled=bool(self._p("learning_enabled")),
+                now=self._now(),
+                state_dim=state.size,
             )
             if self.restored_from is not None:
                 self._restore(core, self.restored_from)
@@ -275,9 +305,17 @@ class MixerNode(Node):
         learner = core.learner
         theta = getattr(learner, "theta", np.log(np.maximum(learner.probabilities(), 1e-12)))
         w = getattr(learner, "w", np.zeros(0))
-        self.learning_pub.publish(labelled_array(
-            [*theta, getattr(learner, "last_td_scale", 0.0), float(np.linalg.norm(w)), getattr(learner, "steps", 0)],
-            [*(f"theta_{n}" for n in self.controllers), "td_error_scale", "critic_norm", "steps"]))
+        self.learning_pub.publish(
+            labelled_array(
+                [
+                    *theta,
+                    getattr(learner, "last_td_scale", 0.0),
+                    float(np.linalg.norm(w)),
+                    getattr(learner, "steps", 0),
+                ],
+                [*(f"theta_{n}" for n in self.controllers), "td_error_scale", "critic_norm", "steps"],
+            )
+        )
         if core.counters.ticks % int(self._p("checkpoint_period")) == 0:
             self.mixture_pub.publish(labelled_array(learner.probabilities(), self.controllers))
             self.save_checkpoint()
@@ -288,8 +326,13 @@ class MixerNode(Node):
         if self.core is not None:
             now = self._now()
             c = self.core.counters
-            values.update(ticks=c.ticks, forwarded=c.forwarded, fallbacks=c.fallbacks,
-                          silent_ticks=c.silent_ticks, transitions=c.transitions)
+            values.update(
+                ticks=c.ticks,
+                forwarded=c.forwarded,
+                fallbacks=c.fallbacks,
+                silent_ticks=c.silent_ticks,
+                transitions=c.transitions,
+            )
             for i, name in enumerate(self.controllers):
                 values[f"fresh_{name}"] = self.core.is_fresh(i, now)
             learner = self.core.learner
@@ -321,7 +364,8 @@ class MixerNode(Node):
             return None
         if payload is not None and payload.get("controllers") != self.controllers:
             self.get_logger().error(
-                f"checkpoint {path} is for controllers {payload.get('controllers')}, not {self.controllers}; ignored")
+                f"checkpoint {path} is for controllers {payload.get('controllers')}, not {self.controllers}; ignored"
+            )
             return None
         return payload
 
@@ -339,11 +383,18 @@ class MixerNode(Node):
         path = self._p("checkpoint_path")
         if not path or self.core is None:
             return False
-        save_checkpoint(path, {
-            "controllers": self.controllers, "algorithm": self._p("algorithm"),
-            "learner": self.core.learner.state_dict(), "rng": self.core.rng_state(),
-            "tick": self.core.tick, "ticks": self.core.counters.ticks, "saved_at": time.time(),
-        })
+        save_checkpoint(
+            path,
+            {
+                "controllers": self.controllers,
+                "algorithm": self._p("algorithm"),
+                "learner": self.core.learner.state_dict(),
+                "rng": self.core.rng_state(),
+                "tick": self.core.tick,
+                "ticks": self.core.counters.ticks,
+                "saved_at": time.time(),
+            },
+        )
         return True
 
     def _on_save(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

@@ -26,32 +26,63 @@ class QueueSimNode(Node):
     def __init__(self) -> None:
         super().__init__("queue_sim")
         d = self.declare_parameter
-        d("network", "two_queue", ParameterDescriptor(
-            description=f"conflict graph: {', '.join(NETWORKS)}", read_only=True))
+        d(
+            "network",
+            "two_queue",
+            ParameterDescriptor(description=f"conflict graph: {', '.join(NETWORKS)}", read_only=True),
+        )
         d("rates", [0.4, 0.4], ParameterDescriptor(description="Bernoulli arrival rate per queue", read_only=True))
-        d("switch_at", -1, ParameterDescriptor(description="slot at which rates_after start; -1 = never",
-                                               read_only=True))
+        d(
+            "switch_at",
+            -1,
+            ParameterDescriptor(description="slot at which rates_after start; -1 = never", read_only=True),
+        )
         d("rates_after", [0.0], ParameterDescriptor(description="arrival rates from switch_at on", read_only=True))
-        d("buffer", 1000, ParameterDescriptor(
-            description="queue capacity; arrivals beyond are dropped", read_only=True,
-            integer_range=[IntegerRange(from_value=1, to_value=10**9)]))
+        d(
+            "buffer",
+            1000,
+            ParameterDescriptor(
+                description="queue capacity; arrivals beyond are dropped",
+                read_only=True,
+                integer_range=[IntegerRange(from_value=1, to_value=10**9)],
+            ),
+        )
         d("seed", 0, ParameterDescriptor(description="arrival seed", read_only=True))
         d("max_steps", 0, ParameterDescriptor(description="stop after this many slots; 0 = run forever"))
         d("exit_when_done", True, ParameterDescriptor(description="exit the process after max_steps slots"))
-        d("slot_seconds", 0.01, ParameterDescriptor(
-            description="sim time per slot, published on /clock", read_only=True,
-            floating_point_range=[FloatingPointRange(from_value=1e-6, to_value=3600.0)]))
-        d("min_subscribers", 1, ParameterDescriptor(
-            description="wait for this many state subscribers before the first state", read_only=True))
-        d("resend_period", 1.0, ParameterDescriptor(
-            description="re-publish the current state if no command came for this long (start-up races)"))
+        d(
+            "slot_seconds",
+            0.01,
+            ParameterDescriptor(
+                description="sim time per slot, published on /clock",
+                read_only=True,
+                floating_point_range=[FloatingPointRange(from_value=1e-6, to_value=3600.0)],
+            ),
+        )
+        d(
+            "min_subscribers",
+            1,
+            ParameterDescriptor(
+                description="wait for this many state subscribers before the first state", read_only=True
+            ),
+        )
+        d(
+            "resend_period",
+            1.0,
+            ParameterDescriptor(
+                description="re-publish the current state if no command came for this long (start-up races)"
+            ),
+        )
         p = lambda name: self.get_parameter(name).value  # noqa: E731
         changes = ()
         if p("switch_at") >= 0:
             changes = (RatePhase(int(p("switch_at")), tuple(p("rates_after"))),)
-        self.env = QueueNetwork(QueueNetworkConfig(
-            rates=tuple(p("rates")), schedules=NETWORKS[p("network")], buffer=int(p("buffer")),
-            rate_changes=changes), seed=int(p("seed")))
+        self.env = QueueNetwork(
+            QueueNetworkConfig(
+                rates=tuple(p("rates")), schedules=NETWORKS[p("network")], buffer=int(p("buffer")), rate_changes=changes
+            ),
+            seed=int(p("seed")),
+        )
         self.names = [f"q{i}" for i in range(self.env.num_queues)]
         self.queues = self.env.reset()
         self.slot_ns = int(p("slot_seconds") * 1e9)

@@ -27,8 +27,6 @@ mixer:
     variant: robust
     theta_init: [1.3862944, 0.0]   # pi(serve0) = 0.8: queue 2 grows first, then the mixture drains it
     discount: 0.9
-    features: bias
-    feature_scale: 10.0
-    command_timeout: 1.0
+    command_timeout: 0.5      # below queue_sim.resend_period (2 s)
     seed: 0
     checkpoint_period: 1000

@@ -5,7 +5,10 @@ reading (seconds); it answers with Decisions (forward this controller's
 command) and feeds complete transitions to the learner.
 
 Safety rules, per DESIGN.md: a controller whose newest command is older than
-command_timeout is stale; only fresh controllers are sampled, from pi
+command_timeout is stale (in lock-step, older than command_timeout before the
+previous state arrived: controllers only speak after a state, so a pause of
+the whole loop must not make every one of them stale; and one that missed
+its deadline while chosen is stale until it speaks again); only fresh controllers are sampled, from pi
 renormalised over them, and the learner is told those probabilities; with
 none fresh the fallback controller's command is used if it is fresh, else
 nothing is published. A stale command is never forwarded.
@@ -47,13 +50,14 @@ class MixerCore:
     def __init__(
         self,
         controllers: list[str],
-        learner: Learner,
+        learner: Learner | None,
         seed: int = 0,
         command_timeout: float = 0.5,
         fallback_controller: str = "",
         learning_enabled: bool = True,
         now: float = 0.0,
         state_dim: int = 0,
+        lockstep: bool = True,
     ) -> None:
         if not controllers:
             raise ValueError("at least one controller is needed")
@@ -72,14 +76,23 @@ class MixerCore:
         self.assembler = TransitionAssembler()
         self.counters = MixerCounters()
         self.started = now
+        self.lockstep = lockstep
+        self._last_arrival: float | None = None
+        self._previous_arrival: float | None = None
         self.tick = -1
         self._state: np.ndarray | None = None
+        self._stamp: object = None
         self._waiting: tuple[int, int, np.ndarray, float] | None = None  # tick, controller, probs, deadline
         self.last_decision: Decision | None = None
 
     # --- freshness ----------------------------------------------------------
     def is_fresh(self, index: int, now: float) -> bool:
         received = self.buffers[index].last_received
+        if self.lockstep:
+            if received is None:
+                return True  # never heard: a candidate until it misses a deadline
+            reference = self._previous_arrival if self._previous_arrival is not None else now
+            return received >= min(reference, now) - self.command_timeout
         if received is None:
             # never heard yet: give it command_timeout after start to speak up
             return now - self.started <= self.command_timeout
@@ -108,9 +121,22 @@ class MixerCore:
         """A reward; returns how many transitions it completed (and taught)."""
         return self._learn(self.assembler.on_reward(reward))
 
-    def on_state(self, state: np.ndarray, now: float) -> Decision | None:
-        """Lock-step tick: a new state arrived; sample a controller for it."""
-        self._open_tick(state)
+    def on_state(self, state: np.ndarray, now: float, stamp: object = None) -> Decision | None:
+        """Lock-step tick: a new state arrived; sample a controller for it.
+
+        A state with the same stamp as the previous one is a re-send (the
+        simulator heard no command): it opens no tick; the decision already
+        made for it is forwarded again, or, if none could be made, made now.
+        """
+        if stamp is not None and stamp == self._stamp:
+            if self.last_decision is not None and self.last_decision.tick == self.tick:
+                return self.last_decision
+            if self._waiting is not None:
+                return None
+        else:
+            self._stamp = stamp
+            self._open_tick(state)
+            self._previous_arrival, self._last_arrival = self._last_arrival, now
         mask = self.fresh_mask(now)
         if not mask.any():
             return self._fall_back(now)
@@ -143,10 +169,12 @@ class MixerCore:
         # it missed its deadline: stale until it speaks again
         self.buffers[index].forget()
         self.buffers[index].last_received = -np.inf
-        answered = np.array([
-            self.is_fresh(i, now) and self.buffers[i].answer_for(tick) is not None
-            for i in range(len(self.controllers))
-        ])
+        answered = np.array(
+            [
+                self.is_fresh(i, now) and self.buffers[i].answer_for(tick) is not None
+                for i in range(len(self.controllers))
+            ]
+        )
         self._waiting = None
         if not answered.any():
             return self._fall_back(now)
@@ -156,6 +184,8 @@ class MixerCore:
 
     # --- internals ----------------------------------------------------------
     def _open_tick(self, state: np.ndarray) -> None:
+        if self.learner is None:
+            raise RuntimeError("set_learner() before the first tick")
         self.tick += 1
         self.counters.ticks += 1
         self._waiting = None
@@ -198,4 +228,3 @@ class MixerCore:
 
     def restore_rng(self, state: dict) -> None:
         self.rng.bit_generator.state = state
-

@@ -8,11 +8,16 @@ answer to the current state. Topics are delivered in order *within* a topic
 
 - TransitionAssembler matches rewards to transitions first-in first-out:
   the k-th reward belongs to the k-th transition (s_k, m_k, s_{k+1}),
-  whether it arrives before or after s_{k+1}.
+  whether it arrives before or after s_{k+1}. A reward that arrives while no
+  forwarded selection awaits one (before the first tick, after a restart, or
+  after a fallback tick) belongs to no transition of ours and is dropped.
 - CommandBuffer numbers each controller's answers: its next command answers
-  the state after the one its previous command answered, clamped to the
-  ticks it can physically answer (one behind to one ahead of the newest
-  state seen), so a controller that misses or repeats a state resyncs.
+  the state after the one its previous command answered. An answer can lag
+  any number of states (a controller that was not chosen may be slow) but
+  cannot be more than one state ahead of the newest state the mixer has seen,
+  so labels are capped there. This needs controllers that answer each state
+  once (the package's controllers ignore a re-sent state with the same
+  stamp); a controller that went stale restarts its numbering when it speaks.
 """
 
 from __future__ import annotations
@@ -51,6 +56,7 @@ class TransitionAssembler:
         self._pending: deque[_Pending] = deque()
         self._rewards: deque[float] = deque()
         self._last: tuple[np.ndarray, int | None, np.ndarray | None, int] | None = None
+        self._awaiting_reward = 0  # selections made whose reward has not arrived
         self.dropped = 0  # transitions or rewards discarded because the other never came
 
     def on_state(self, state: np.ndarray, tick: int) -> list[Transition]:
@@ -69,10 +75,16 @@ class TransitionAssembler:
         """The controller chosen (and forwarded) for the latest state."""
         if self._last is None:
             raise RuntimeError("a selection needs a state first")
-        state, _, _, tick = self._last
+        state, previous, _, tick = self._last
+        if previous is None:
+            self._awaiting_reward += 1
         self._last = (state, controller, probs_used, tick)
 
     def on_reward(self, reward: float) -> list[Transition]:
+        if self._awaiting_reward == 0:
+            self.dropped += 1
+            return []
+        self._awaiting_reward -= 1
         self._rewards.append(reward)
         if len(self._rewards) > self.max_pending:
             self._rewards.popleft()
@@ -84,6 +96,7 @@ class TransitionAssembler:
         self._pending.clear()
         self._rewards.clear()
         self._last = None
+        self._awaiting_reward = 0
 
     def _match(self) -> list[Transition]:
         done = []
@@ -105,11 +118,11 @@ class CommandBuffer:
     def add(self, command: Any, newest_state_tick: int, now: float) -> int:
         """Store a command received at `now`; returns the tick it is taken to answer."""
         guess = newest_state_tick if self.last_tick is None else self.last_tick + 1
-        tick = min(max(guess, newest_state_tick - 1), newest_state_tick + 1)
+        tick = min(guess, newest_state_tick + 1)
         self.last_tick = tick
         self.last_received = now
         self._by_tick[tick] = (command, now)
-        for old in sorted(self._by_tick)[:-self._keep]:
+        for old in sorted(self._by_tick)[: -self._keep]:
             del self._by_tick[old]
         return tick
 

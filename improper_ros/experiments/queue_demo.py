@@ -41,6 +41,9 @@ def new_run_dir(root: Path) -> Path:
 def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storage: str = "mcap",
                    timeout: float | None = None) -> dict[str, Any]:
     """Run the graph for `steps` slots; returns the report's summary."""
+    # The ROS wheels re-exec python on the first rclpy import: do it before any side effect.
+    import rclpy  # noqa: F401
+
     from improper_ros.evaluate.report import write_report
 
     run = new_run_dir(root)
@@ -63,7 +66,7 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
                           domain_id, logs / "queue_sim.log", "queue_sim")
         processes.append(sim)
         started = time.monotonic()
-        with tqdm(total=steps, desc="queue demo", unit="step") as bar:
+        with tqdm(total=steps, desc="queue demo", unit="step", mininterval=1.0) as bar:
             while sim.alive():
                 time.sleep(0.5)
                 bar.update(max(0, min(counter.count, steps) - bar.n))

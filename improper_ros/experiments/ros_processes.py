@@ -15,16 +15,20 @@ from pathlib import Path
 
 
 def package_config(name: str) -> Path:
-    """config/<name> from the installed share folder, else from the source tree."""
+    """config/<name>: from the ament index, this install prefix, or the source tree."""
+    candidates = []
     try:
         from ament_index_python.packages import PackageNotFoundError, get_package_share_directory
 
-        installed = Path(get_package_share_directory("improper_ros")) / "config" / name
-        if installed.exists():
-            return installed
-    except (ImportError, PackageNotFoundError):
+        candidates.append(Path(get_package_share_directory("improper_ros")) / "config" / name)
+    except (ImportError, PackageNotFoundError, OSError):  # OSError: AMENT_PREFIX_PATH unset
         pass
-    return Path(__file__).resolve().parents[2] / "config" / name
+    candidates.append(Path(sys.prefix) / "share" / "improper_ros" / "config" / name)
+    candidates.append(Path(__file__).resolve().parents[2] / "config" / name)
+    for path in candidates:
+        if path.exists():
+            return path
+    raise FileNotFoundError(f"config/{name} not found in {', '.join(str(c.parent) for c in candidates)}")
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:
@@ -32,6 +36,10 @@ def ros_environment(domain_id: int) -> dict[str, str]:
     env["ROS_DOMAIN_ID"] = str(domain_id)
     env.setdefault("RCUTILS_COLORIZED_OUTPUT", "0")
     env["PYTHONUNBUFFERED"] = "1"
+    # the venv is an install prefix too (share/ament_index), as after `colcon build`
+    prefixes = [p for p in env.get("AMENT_PREFIX_PATH", "").split(os.pathsep) if p]
+    if sys.prefix not in prefixes:
+        env["AMENT_PREFIX_PATH"] = os.pathsep.join([*prefixes, sys.prefix])
     return env
 
 

@@ -27,7 +27,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
 
-from improper_ros.core.acil import ACIL
+from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint
 from improper_ros.core.learners import LEARNER_ALGORITHMS, acil_config, make_learner
@@ -63,6 +63,8 @@ LEARNER_PARAMETERS = (
     "theta_init",
 )
 POSITIVE = FloatingPointRange(from_value=0.0, to_value=1e6)
+# one source of truth for learner defaults: the core's own config
+DEFAULTS = ACILConfig()
 
 
 def _descriptor(description: str, read_only: bool = False, **ranges: Any) -> ParameterDescriptor:
@@ -80,18 +82,38 @@ class MixerNode(Node):
         )
         d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
         d("variant", "robust", _descriptor("ACIL update: robust (package default) or paper (exactly Alg. 2-3)"))
-        d("actor_step_size", 1.0, _descriptor("alpha, actor step size", floating_point_range=[POSITIVE]))
-        d("critic_step_size", 0.5, _descriptor("beta, critic step size", floating_point_range=[POSITIVE]))
-        d("fisher_regularization", 0.1, _descriptor("lambda in (F + lambda I)^-1", floating_point_range=[POSITIVE]))
+        d(
+            "actor_step_size",
+            DEFAULTS.actor_step_size,
+            _descriptor("alpha, actor step size", floating_point_range=[POSITIVE]),
+        )
+        d(
+            "critic_step_size",
+            DEFAULTS.critic_step_size,
+            _descriptor("beta, critic step size", floating_point_range=[POSITIVE]),
+        )
+        d(
+            "fisher_regularization",
+            DEFAULTS.fisher_regularization,
+            _descriptor("lambda in (F + lambda I)^-1", floating_point_range=[POSITIVE]),
+        )
         unit = [FloatingPointRange(from_value=0.0, to_value=0.999)]
-        d("discount", 0.9, _descriptor("gamma", floating_point_range=unit))
+        d("discount", DEFAULTS.discount, _descriptor("gamma", floating_point_range=unit))
         batch_range = [IntegerRange(from_value=1, to_value=100000)]
-        d("actor_batch", 50, _descriptor("B, transitions per actor step", integer_range=batch_range))
-        d("critic_batch", 25, _descriptor("H, transitions per critic step", integer_range=batch_range))
-        d("critic_iterations", 4, _descriptor("T_c, critic steps per actor step", integer_range=batch_range))
-        d("min_gain", 0.005, _descriptor("robust variant: floor of the sign-agreement step gain"))
-        d("features", "bias", _descriptor("phi(s): identity, scaled, quadratic or bias", read_only=True))
-        d("feature_scale", 10.0, _descriptor("states are divided by this before phi", read_only=True))
+        d("actor_batch", DEFAULTS.actor_batch, _descriptor("B, transitions per actor step", integer_range=batch_range))
+        d(
+            "critic_batch",
+            DEFAULTS.critic_batch,
+            _descriptor("H, transitions per critic step", integer_range=batch_range),
+        )
+        d(
+            "critic_iterations",
+            DEFAULTS.critic_iterations,
+            _descriptor("T_c, critic steps per actor step", integer_range=batch_range),
+        )
+        d("min_gain", DEFAULTS.min_gain, _descriptor("robust variant: floor of the sign-agreement step gain"))
+        d("features", DEFAULTS.features, _descriptor("phi(s): identity, scaled, quadratic or bias", read_only=True))
+        d("feature_scale", DEFAULTS.feature_scale, _descriptor("states are divided by this before phi", read_only=True))
         d("theta_init", [0.0], _descriptor("initial theta, one per controller ([0.0] = uniform)"))
         d("learning_enabled", True, _descriptor("false freezes theta (still mixes)"))
         d("fixed_probabilities", [0.0], _descriptor("pi for algorithm=fixed; must sum to 1"))
@@ -129,7 +151,16 @@ class MixerNode(Node):
         self.state_size = int(self._p("state_size"))
         self.lockstep = self._p("tick") == "state"
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.core: MixerCore | None = None
+        self.core = MixerCore(
+            self.controllers,
+            None,
+            seed=int(self._p("seed")),
+            command_timeout=float(self._p("command_timeout")),
+            fallback_controller=self._p("fallback_controller"),
+            learning_enabled=bool(self._p("learning_enabled")),
+            now=self._now(),
+            lockstep=self.lockstep,
+        )
         self.latest_state: np.ndarray | None = None
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.last_rejection = ""
@@ -210,12 +241,12 @@ class MixerNode(Node):
         return SetParametersResult(successful=True)
 
     def _apply_parameters(self, parameters: list) -> None:
-        if self.core is None:
-            return
         names = {p.name for p in parameters}
         self.core.command_timeout = float(self._p("command_timeout"))
         self.core.fallback_controller = self._p("fallback_controller")
         self.core.learning_enabled = bool(self._p("learning_enabled"))
+        if self.core.learner is None:
+            return
         if names & {"algorithm", "fixed_probabilities"}:
             # keep the mixture learned so far as the new learner's start
             theta = np.log(np.maximum(self.core.learner.probabilities(), 1e-12)).tolist()
@@ -237,24 +268,13 @@ class MixerNode(Node):
         self.last_rejection = f"{kind}: {error}"
         self.get_logger().warn(f"rejected {kind}: {error}", throttle_duration_sec=5.0)
 
-    def _ensure_core(self, state: np.ndarray) -> MixerCore:
-        if self.core is None:
-            learner = self._make_learner(state.size)
-            core = MixerCore(
-                self.controllers,
-                learner,
-                seed=int(self._p("seed")),
-                command_timeout=float(self._p("command_timeout")),
-                fallback_controller=self._p("fallback_controller"),
-                learning_enabled=bool(self._p("learning_enabled")),
-                now=self._now(),
-                state_dim=state.size,
-            )
+    def _ensure_learner(self, state: np.ndarray) -> None:
+        """The learner needs the state size, so it is built on the first valid state."""
+        if self.core.learner is None:
+            self.core.state_dim = self.state_size = state.size
+            self.core.set_learner(self._make_learner(state.size))
             if self.restored_from is not None:
-                self._restore(core, self.restored_from)
-            self.core = core
-            self.state_size = state.size
-        return self.core
+                self._restore(self.core, self.restored_from)
 
     def _on_state(self, msg: Any) -> None:
         try:
@@ -262,10 +282,12 @@ class MixerNode(Node):
         except InputRejected as error:
             self._reject("state", error)
             return
-        core = self._ensure_core(state)
+        self._ensure_learner(state)
         self.latest_state = state
         if self.lockstep:
-            self._publish(core.on_state(state, self._now()))
+            header = getattr(msg, "header", None)
+            stamp = (header.stamp.sec, header.stamp.nanosec) if header is not None else None
+            self._publish(self.core.on_state(state, self._now(), stamp if stamp != (0, 0) else None))
 
     def _on_command(self, name: str, msg: Any) -> None:
         try:
@@ -274,8 +296,7 @@ class MixerNode(Node):
         except InputRejected as error:
             self._reject("command", error)
             return
-        if self.core is not None:
-            self._publish(self.core.on_command(name, msg, self._now()))
+        self._publish(self.core.on_command(name, msg, self._now()))
 
     def _on_reward(self, msg: Float64) -> None:
         try:
@@ -283,15 +304,13 @@ class MixerNode(Node):
         except InputRejected as error:
             self._reject("reward", error)
             return
-        if self.core is not None:
-            self.core.on_reward(reward)
+        self.core.on_reward(reward)
 
     def _poll(self) -> None:
-        if self.core is not None:
-            self._publish(self.core.poll(self._now()))
+        self._publish(self.core.poll(self._now()))
 
     def _on_timer(self) -> None:
-        if self.core is not None and self.latest_state is not None:
+        if self.latest_state is not None:
             self._publish(self.core.on_timer(self.latest_state, self._now()))
 
     # --- outputs ------------------------------------------------------------
@@ -323,7 +342,7 @@ class MixerNode(Node):
     def _publish_diagnostics(self) -> None:
         status = DiagnosticStatus(name="improper_ros: mixer", hardware_id=self.get_name())
         values = {f"rejected_{k}": v for k, v in self.rejected.items()}
-        if self.core is not None:
+        if self.core.learner is not None:
             now = self._now()
             c = self.core.counters
             values.update(
@@ -381,7 +400,7 @@ class MixerNode(Node):
 
     def save_checkpoint(self) -> bool:
         path = self._p("checkpoint_path")
-        if not path or self.core is None:
+        if not path or self.core.learner is None:
             return False
         save_checkpoint(
             path,
@@ -403,7 +422,7 @@ class MixerNode(Node):
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        if self.core is not None:
+        if self.core.learner is not None:
             self.core.set_learner(self._make_learner(self.core.state_dim))
             self.core.assembler.reset()
         response.success, response.message = True, "learner reset to theta_init"

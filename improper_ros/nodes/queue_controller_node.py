@@ -1,7 +1,9 @@
 """One queue scheduler as a black-box controller node.
 
 Reads `state` (queue lengths) and answers every state with one std_msgs/Int32
-on `controllers/<name>/command`: the index of the schedule to serve.
+on `controllers/<name>/command`: the index of the schedule to serve. A state
+re-sent with the same stamp (the simulator heard no command yet) is not
+answered twice, so the mixer can number answers by state.
 """
 
 from __future__ import annotations
@@ -33,8 +35,13 @@ class QueueControllerNode(Node):
         self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
         self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RELIABLE)
         self.create_subscription(JointState, "state", self._on_state, RELIABLE)
+        self.last_stamp: tuple[int, int] | None = None
 
     def _on_state(self, msg: JointState) -> None:
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if stamp == self.last_stamp and stamp != (0, 0):
+            return
+        self.last_stamp = stamp
         queues = [int(round(q)) for q in msg.position]
         self.publisher.publish(Int32(data=self.policy(queues)))
 

@@ -68,9 +68,10 @@ class QueueSimNode(Node):
         )
         d(
             "resend_period",
-            1.0,
+            2.0,
             ParameterDescriptor(
-                description="re-publish the current state if no command came for this long (start-up races)"
+                description="re-publish the current state, with a new stamp, if no command came for this long; "
+                "keep it above the mixer's command_timeout"
             ),
         )
         p = lambda name: self.get_parameter(name).value  # noqa: E731
@@ -92,11 +93,14 @@ class QueueSimNode(Node):
         self.create_subscription(Int32, "command", self._on_command, RELIABLE)
         self.started = False
         self.finished = False
+        self.resends = 0
         self.last_publish = self.get_clock().now()
         self.create_timer(0.05, self._watchdog)
 
     def _stamp(self):
-        ns = self.env.slot * self.slot_ns
+        # Slot k is stamped (k + 1) slots (a zero stamp reads as "no stamp" downstream), plus 1 ns per
+        # re-send: a re-sent state is a new state to every listener, so each answers it once.
+        ns = (self.env.slot + 1) * self.slot_ns + self.resends
         return rclpy.time.Time(nanoseconds=ns).to_msg()
 
     def _publish_state(self) -> None:
@@ -112,12 +116,20 @@ class QueueSimNode(Node):
             return
         if not self.started:
             wanted = self.get_parameter("min_subscribers").value
-            if self.state_pub.get_subscription_count() >= wanted and self.count_publishers("command") >= 1:
+            subscribers, commanders = self.state_pub.get_subscription_count(), self.count_publishers("command")
+            if subscribers >= wanted and commanders >= 1:
                 self.started = True
+                self.get_logger().info(f"starting: {subscribers} state subscribers, {commanders} command publisher(s)")
                 self._publish_state()
+            else:
+                self.get_logger().info(
+                    f"waiting for {wanted} state subscribers (have {subscribers}) and a command publisher "
+                    f"(have {commanders})", throttle_duration_sec=2.0)
             return
         idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
         if idle > self.get_parameter("resend_period").value:
+            self.resends += 1
+            self.get_logger().warn(f"no command for slot {self.env.slot}: re-sending its state")
             self._publish_state()
 
     def _on_command(self, msg: Int32) -> None:
@@ -129,6 +141,7 @@ class QueueSimNode(Node):
             self.get_logger().warn(f"ignored command: {error}", throttle_duration_sec=5.0)
             return
         self.reward_pub.publish(Float64(data=reward))
+        self.resends = 0
         max_steps = self.get_parameter("max_steps").value
         if max_steps and self.env.slot >= max_steps:
             self.finished = True

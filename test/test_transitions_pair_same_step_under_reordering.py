@@ -92,13 +92,23 @@ def run_lockstep(seed: int, steps: int = 300) -> tuple[RecordingLearner, list[tu
             decision = core.on_command(key, message, clock)
         if decision is not None:
             to_sim.append(decision.command)
+    # drain what is still in flight to the mixer, still in per-topic order
+    for key in ("serve0", "lqf", "state", "reward"):
+        while to_mixer[key]:
+            message = to_mixer[key].popleft()
+            if key == "state":
+                core.on_state(np.asarray(message[0], float), clock, stamp=message[1])
+            elif key == "reward":
+                core.on_reward(message)
+            else:
+                core.on_command(key, message, clock)
     return learner, truth, core
 
 
 @pytest.mark.parametrize("seed", range(40))
 def test_every_learned_transition_is_one_true_step(seed: int) -> None:
     learner, truth, core = run_lockstep(seed)
-    assert len(learner.seen) >= len(truth) - 2  # the last one or two may still wait for their reward
+    assert len(learner.seen) == len(truth)
     policies = [make_queue_policy(s, QueueNetwork(QueueNetworkConfig(rates=(0.4, 0.4))).schedules, tie_break="first")
                 for s in ("serve:0", "lqf")]
     for k, (state, controller, reward, next_state) in enumerate(learner.seen):

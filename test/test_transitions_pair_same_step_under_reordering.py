@@ -145,3 +145,25 @@ def test_resent_state_opens_no_new_tick_and_repeats_the_decision() -> None:
     again = core.on_state(np.array([1.0, 1.0]), 1.0, stamp=7)
     assert again is first
     assert core.tick == 0
+
+
+@pytest.mark.parametrize("done_first", [False, True])
+def test_episode_end_flag_pairs_with_its_step_in_either_order(done_first: bool) -> None:
+    learner = RecordingLearner([0.5, 0.5], 2)
+    learner.dones = []
+    learner.observe = lambda s, m, r, s2, p=None, done=False: learner.dones.append((tuple(s), r, tuple(s2), done))
+    core = MixerCore(["a", "b"], learner, seed=0, command_timeout=1e9, episodic=True)
+    core.on_command("a", 0, 0.0)
+    core.on_command("b", 1, 0.0)
+    for tick, (reward, done) in enumerate([(-1.0, False), (-2.0, True), (-3.0, False)]):
+        core.on_state(np.array([float(tick)]), 0.0, stamp=tick + 1)
+        core.on_command("a", 0, 0.0)
+        core.on_command("b", 1, 0.0)
+        if done_first:
+            core.on_done(done)
+            core.on_reward(reward)
+        else:
+            core.on_reward(reward)
+            core.on_done(done)
+    core.on_state(np.array([9.0]), 0.0, stamp=99)
+    assert learner.dones == [((0.0,), -1.0, (1.0,), False), ((1.0,), -2.0, (2.0,), True), ((2.0,), -3.0, (9.0,), False)]

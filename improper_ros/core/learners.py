@@ -13,11 +13,21 @@ from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.learner import Learner
 
-LEARNER_ALGORITHMS = ("nac", "ac", "exp3", "fixed")
+LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 
+_SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
 _ACIL_FIELDS = (
-    "variant", "actor_step_size", "critic_step_size", "fisher_regularization", "discount",
-    "actor_batch", "critic_batch", "critic_iterations", "features", "feature_scale", "min_gain",
+    "variant",
+    "actor_step_size",
+    "critic_step_size",
+    "fisher_regularization",
+    "discount",
+    "actor_batch",
+    "critic_batch",
+    "critic_iterations",
+    "features",
+    "feature_scale",
+    "min_gain",
 )
 
 
@@ -34,6 +44,16 @@ def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings:
     """A learner for `algorithm`; raises ValueError with the reason for bad settings."""
     if algorithm in ("nac", "ac"):
         return ACIL(acil_config(algorithm, settings), num_controllers, state_dim)
+    if algorithm == "spge":
+        from improper_ros.core.spge import SPGE, SPGEConfig
+
+        theta = settings.get("theta_init")
+        # spge_<field> settings override the paper's (variant=paper) or the fast defaults
+        overrides = {k: settings[f"spge_{k}"] for k in _SPGE_FIELDS if settings.get(f"spge_{k}") is not None}
+        overrides["theta_init"] = list(theta) if theta else None
+        config = SPGEConfig(**overrides) if settings.get("variant") == "paper" else SPGEConfig.fast(**overrides)
+        config.validate(num_controllers)
+        return SPGE(config, num_controllers, seed=int(settings.get("seed") or 0))
     if algorithm == "fixed":
         probs = settings.get("fixed_probabilities")
         if not probs:

@@ -58,6 +58,7 @@ class MixerCore:
         now: float = 0.0,
         state_dim: int = 0,
         lockstep: bool = True,
+        episodic: bool = False,
     ) -> None:
         if not controllers:
             raise ValueError("at least one controller is needed")
@@ -73,7 +74,7 @@ class MixerCore:
         self.fallback_controller = fallback_controller
         self.learning_enabled = learning_enabled
         self.buffers = [CommandBuffer() for _ in controllers]
-        self.assembler = TransitionAssembler()
+        self.assembler = TransitionAssembler(uses_done=episodic)
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
@@ -120,6 +121,10 @@ class MixerCore:
     def on_reward(self, reward: float) -> int:
         """A reward; returns how many transitions it completed (and taught)."""
         return self._learn(self.assembler.on_reward(reward))
+
+    def on_done(self, done: bool) -> int:
+        """An episode-end flag (episodic simulators); returns how many transitions it completed."""
+        return self._learn(self.assembler.on_done(done))
 
     def on_state(self, state: np.ndarray, now: float, stamp: object = None) -> Decision | None:
         """Lock-step tick: a new state arrived; sample a controller for it.
@@ -216,7 +221,7 @@ class MixerCore:
         if not self.learning_enabled:
             return 0
         for t in transitions:
-            self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used)
+            self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done)
         self.counters.transitions += len(transitions)
         return len(transitions)
 

@@ -37,6 +37,7 @@ class Transition:
     reward: float
     next_state: np.ndarray
     tick: int  # tick of `state`
+    done: bool = False  # the episode ended with this step: next_state starts a new one
 
 
 @dataclass
@@ -51,12 +52,16 @@ class _Pending:
 class TransitionAssembler:
     """Builds (s_t, m_t, r_t, s_{t+1}) from states, selections and rewards."""
 
-    def __init__(self, max_pending: int = 64) -> None:
+    def __init__(self, max_pending: int = 64, uses_done: bool = False) -> None:
         self.max_pending = max_pending
+        # episodic simulators also publish one `done` flag per step, paired like rewards
+        self.uses_done = uses_done
+        self._dones: deque[bool] = deque()
         self._pending: deque[_Pending] = deque()
         self._rewards: deque[float] = deque()
         self._last: tuple[np.ndarray, int | None, np.ndarray | None, int] | None = None
         self._awaiting_reward = 0  # selections made whose reward has not arrived
+        self._awaiting_done = 0  # the same for done flags (they may arrive before the reward)
         self.dropped = 0  # transitions or rewards discarded because the other never came
 
     def on_state(self, state: np.ndarray, tick: int) -> list[Transition]:
@@ -78,6 +83,7 @@ class TransitionAssembler:
         state, previous, _, tick = self._last
         if previous is None:
             self._awaiting_reward += 1
+            self._awaiting_done += int(self.uses_done)
         self._last = (state, controller, probs_used, tick)
 
     def on_reward(self, reward: float) -> list[Transition]:
@@ -91,19 +97,34 @@ class TransitionAssembler:
             self.dropped += 1
         return self._match()
 
+    def on_done(self, done: bool) -> list[Transition]:
+        """The episode-end flag of a step, paired first-in first-out like rewards."""
+        if not self.uses_done or self._awaiting_done == 0:
+            if self.uses_done:
+                self.dropped += 1
+            return []
+        self._awaiting_done -= 1
+        self._dones.append(bool(done))
+        return self._match()
+
     def reset(self) -> None:
         """Forget everything in flight (e.g. after an episode reset or a lock)."""
         self._pending.clear()
         self._rewards.clear()
         self._last = None
         self._awaiting_reward = 0
+        self._awaiting_done = 0
+        self._dones.clear()
 
     def _match(self) -> list[Transition]:
-        done = []
-        while self._pending and self._rewards:
+        complete = []
+        while self._pending and self._rewards and (self._dones or not self.uses_done):
             p = self._pending.popleft()
-            done.append(Transition(p.state, p.controller, p.probs_used, self._rewards.popleft(), p.next_state, p.tick))
-        return done
+            ended = self._dones.popleft() if self.uses_done else False
+            complete.append(
+                Transition(p.state, p.controller, p.probs_used, self._rewards.popleft(), p.next_state, p.tick, ended)
+            )
+        return complete
 
 
 class CommandBuffer:

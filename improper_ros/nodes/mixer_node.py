@@ -24,7 +24,7 @@ from rclpy.clock import Clock, ClockType
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import Float64, Float64MultiArray, Int32
+from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL, ACILConfig
@@ -144,6 +144,11 @@ class MixerNode(Node):
             _descriptor("sensor_msgs/msg/JointState or std_msgs/msg/Float64MultiArray", read_only=True),
         )
         d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True))
+        d(
+            "done_topic",
+            "",
+            _descriptor("std_msgs/Bool episode-end flag per step (episodic simulators); empty = none", read_only=True),
+        )
         d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
 
         self.controllers: list[str] = list(self._p("controllers"))
@@ -160,6 +165,7 @@ class MixerNode(Node):
             learning_enabled=bool(self._p("learning_enabled")),
             now=self._now(),
             lockstep=self.lockstep,
+            episodic=bool(self._p("done_topic")),
         )
         self.latest_state: np.ndarray | None = None
         self.rejected = {"state": 0, "reward": 0, "command": 0}
@@ -175,6 +181,8 @@ class MixerNode(Node):
         state_type = import_message_type(self._p("state_type"))
         self.create_subscription(state_type, "state", self._on_state, COMMAND_QOS)
         self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS)
+        if self._p("done_topic"):
+            self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS)
         for name in self.controllers:
             self.create_subscription(
                 self.command_type,
@@ -199,7 +207,7 @@ class MixerNode(Node):
         return self.get_parameter(name).value
 
     def _settings(self, overrides: dict[str, Any] | None = None) -> dict[str, Any]:
-        names = (*LEARNER_PARAMETERS, "features", "feature_scale", "fixed_probabilities")
+        names = (*LEARNER_PARAMETERS, "features", "feature_scale", "fixed_probabilities", "seed")
         settings = {name: self._p(name) for name in names}
         settings.update(overrides or {})
         theta = list(settings.get("theta_init") or [])
@@ -218,6 +226,8 @@ class MixerNode(Node):
                 raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
             if algorithm in ("nac", "ac"):
                 acil_config(algorithm, merged).validate()
+            elif algorithm == "spge":
+                make_learner("spge", len(self.controllers), 1, merged)
             theta = changes.get("theta_init")
             if theta is not None and list(theta) != [0.0] and len(theta) != len(self.controllers):
                 raise ValueError(f"theta_init needs {len(self.controllers)} values, got {len(theta)}")
@@ -305,6 +315,9 @@ class MixerNode(Node):
             self._reject("reward", error)
             return
         self.core.on_reward(reward)
+
+    def _on_done(self, msg: Bool) -> None:
+        self.core.on_done(bool(msg.data))
 
     def _poll(self) -> None:
         self._publish(self.core.poll(self._now()))

@@ -1,0 +1,154 @@
+"""The experiments of Sec. 5 and the appendix, as data: one PaperCase each.
+
+A case names its environment, its base controllers, the learner family
+(SPGE for the 'Softmax PG' figures, NAC for the NACIL ones), the starting
+mixture and pi*, the end state the paper reports. Run lengths come in three
+sizes: tiny (the CI test), quick (< 10 minutes for everything on 2 cores) and
+full (the paper's 20 trials).
+
+Rate switches are given as fractions of the run length, so every size keeps
+the paper's shape; NACIL's switch at ceil(1e5 / 3) is exact in the full size
+(1e5 steps).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+SIZES = ("tiny", "quick", "full")
+
+
+@dataclass(frozen=True)
+class Size:
+    trials: int  # trials of the default variant (the paper's #L = 20 in full)
+    paper_trials: int  # trials of the paper-hyperparameter variant
+    scale: float  # multiplies every case's full-size run length
+    paper_cap: int  # most steps one paper-variant trial may take
+    delay_trials: int  # trials of the path-graph delay table (paper: 200)
+    cartpole_trials: int  # evaluation starts of the cartpole falls table (paper: 100)
+    baseline_grid: int  # points of the fixed-mixture grid
+    baseline_trials: int  # seeds of every baseline (the first seeds of the default variant)
+
+
+SIZE_SETTINGS = {
+    "tiny": Size(trials=2, paper_trials=1, scale=0.02, paper_cap=4_000, delay_trials=2,
+                 cartpole_trials=3, baseline_grid=3, baseline_trials=1),
+    "quick": Size(trials=4, paper_trials=1, scale=1.0, paper_cap=1_000_000, delay_trials=40,
+                  cartpole_trials=100, baseline_grid=11, baseline_trials=2),
+    "full": Size(trials=20, paper_trials=5, scale=1.0, paper_cap=20_000_000, delay_trials=200,
+                 cartpole_trials=100, baseline_grid=21, baseline_trials=20),
+}
+
+
+@dataclass(frozen=True)
+class PaperCase:
+    name: str
+    title: str
+    figure: str  # where the paper shows it
+    family: str  # "spge" or "nac"
+    env: str  # "queue", "chain" or "cartpole"
+    controllers: tuple[str, ...]
+    target: tuple[float, ...]  # pi*, the paper's end state (of the last phase)
+    steps: int  # full-size run length of the default variant
+    rates: tuple[float, ...] = ()
+    switches: tuple[tuple[float, tuple[float, ...]], ...] = ()  # (fraction of the run, rates after)
+    network: str = "two_queue"
+    buffer: int = 1000  # the paper caps queues at 1000
+    tie_break: str = "random"
+    start: tuple[float, ...] | None = None  # initial mixture; None = theta^1_m = 1 (uniform)
+    random_start: bool = False  # chain: a random initial mixture per trial (the paper's figure)
+    record_every: int = 100
+    notes: str = ""
+    extra: dict = field(default_factory=dict)
+
+    def switch_steps(self, steps: int) -> list[tuple[int, tuple[float, ...]]]:
+        return [(math.ceil(steps * fraction), rates) for fraction, rates in self.switches]
+
+    def last_switch(self, steps: int) -> int:
+        switches = self.switch_steps(steps)
+        return switches[-1][0] if switches else 0
+
+    def support(self) -> list[int]:
+        """Controllers with pi*(m) > 0: the ones c_t watches."""
+        return [m for m, p in enumerate(self.target) if p > 0]
+
+
+TWO = ("serve:0", "serve:1")
+PATH4_CONTROLLERS = ("max_weight", "mer", "serve:0+2", "serve:1+3", "serve:0+3")
+
+CASES: tuple[PaperCase, ...] = (
+    PaperCase(
+        name="spge_cartpole_corner", title="SPGE, cartpole {K_opt, K_opt+Delta}", figure="Fig. 2(a)",
+        family="spge", env="cartpole", controllers=("K_opt", "K_opt+Delta"), target=(1.0, 0.0),
+        steps=150_000, start=(0.2, 0.8), record_every=500,
+        notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module",
+    ),
+    PaperCase(
+        name="spge_cartpole_mixture", title="SPGE, cartpole {K_opt-Delta, K_opt+Delta}", figure="Fig. 2(b)",
+        family="spge", env="cartpole", controllers=("K_opt+Delta", "K_opt-Delta"), target=(0.5, 0.5),
+        steps=150_000, start=(0.9, 0.1), record_every=500,
+        notes="target = the fixed-mixture grid point with most steps upright (computed per run)",
+    ),
+    PaperCase(
+        name="spge_path4", title="SPGE, 4-queue path graph, MW/MER/{1,3}/{2,4}/{1,4}", figure="Fig. 2(c)",
+        family="spge", env="queue", network="path4", controllers=PATH4_CONTROLLERS,
+        target=(0.0, 1.0, 0.0, 0.0, 0.0), rates=(0.495,) * 4, steps=300_000, tie_break="max_weight",
+        record_every=500, notes="MER ties broken by MaxWeight (random ties make MER unstable here)",
+    ),
+    PaperCase(
+        name="spge_two_queue_varying", title="SPGE, 2 queues, (0.3,0.6)->(0.6,0.3)->(0.49,0.49)",
+        figure="Fig. 2(d)", family="spge", env="queue", controllers=TWO, target=(0.5, 0.5),
+        rates=(0.3, 0.6), switches=((1 / 3, (0.6, 0.3)), (2 / 3, (0.49, 0.49))), steps=600_000,
+        record_every=500,
+    ),
+    PaperCase(
+        name="spge_chain", title="SPGE, chain MDP {K1, K2}", figure="appendix, chain MDP figure",
+        family="spge", env="chain", controllers=("K1", "K2"), target=(0.5, 0.5), steps=200_000,
+        random_start=True, record_every=500,
+    ),
+    PaperCase(
+        name="nac_equal_rates", title="NACIL, 2 queues, lambda = (0.4, 0.4)", figure="Fig. 3(a)",
+        family="nac", env="queue", controllers=TWO, target=(0.5, 0.5), rates=(0.4, 0.4), steps=20_000,
+        start=(0.8, 0.2), notes="start pi(K1) = 0.8 (from uniform the end state holds at step 0)",
+    ),
+    PaperCase(
+        name="nac_lqf_corner", title="NACIL, 2 queues + LQF, lambda = (0.35, 0.35)", figure="Fig. 3(b)",
+        family="nac", env="queue", controllers=(*TWO, "lqf"), target=(0.0, 0.0, 1.0), rates=(0.35, 0.35),
+        steps=100_000,
+    ),
+    PaperCase(
+        name="nac_switch", title="NACIL, 2 queues, (0.4,0.3)->(0.3,0.4) at ceil(T/3)", figure="Fig. 3(c)",
+        family="nac", env="queue", controllers=TWO, target=(0.445, 0.555), rates=(0.4, 0.3),
+        switches=((1 / 3, (0.3, 0.4)),), steps=100_000,
+        notes="T = 1e5 in the full size, so the switch is at ceil(1e5/3) = 33334",
+    ),
+    PaperCase(
+        name="nac_unequal_rates", title="NACIL, 2 queues, lambda = (0.4, 0.3)", figure="appendix, NACIL (0.4,0.3)",
+        family="nac", env="queue", controllers=TWO, target=(0.555, 0.445), rates=(0.4, 0.3), steps=20_000,
+        start=(0.2, 0.8), notes="start pi(K1) = 0.2 (uniform is 0.055 from the end state)",
+    ),
+    PaperCase(
+        name="nac_chain", title="NACIL, chain MDP {K1, K2}", figure="appendix, NACIL chain MDP",
+        family="nac", env="chain", controllers=("K1", "K2"), target=(0.5, 0.5), steps=50_000,
+        random_start=True, extra={"acil": {"features": "identity"}},
+        notes="default variant with identity (tabular, one-hot) critic features: the quadratic default "
+              "did not converge on this sparse-reward chain",
+    ),
+)
+
+
+def case_steps(case: PaperCase, size: Size) -> int:
+    """Run length of the default variant at this size (a multiple of record_every)."""
+    steps = max(case.record_every * 4, int(case.steps * size.scale))
+    return steps - steps % case.record_every
+
+
+def select_cases(names: list[str] | None) -> list[PaperCase]:
+    if not names:
+        return list(CASES)
+    known = {case.name: case for case in CASES}
+    unknown = [n for n in names if n not in known]
+    if unknown:
+        raise ValueError(f"unknown case(s) {unknown}; expected some of {sorted(known)}")
+    return [known[n] for n in names]

@@ -1,0 +1,38 @@
+"""`improper-ros experiment paper`: regenerate Sec. 5 and the appendix into --out DIR.
+
+register() takes the *experiment* subparsers, like cartpole_cli.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from improper_ros.experiments.paper_cases import CASES, SIZES
+
+
+def register(experiment_subparsers: argparse._SubParsersAction) -> None:
+    parser = experiment_subparsers.add_parser(
+        "paper", help="all of the paper's experiments: plots, c_t, tables, report.md",
+        description="Run every case (both variants + baselines) and the two tables; write DIR/report.md, "
+                    "DIR/summary.json and one PNG per case.",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output directory")
+    sizes = parser.add_mutually_exclusive_group()
+    sizes.add_argument("--quick", action="store_const", const="quick", dest="size", help="< 10 min on 2 cores")
+    sizes.add_argument("--tiny", action="store_const", const="tiny", dest="size", help="seconds; for CI")
+    sizes.add_argument("--full", action="store_const", const="full", dest="size", help="the paper's 20 trials")
+    parser.add_argument("--cases", nargs="+", default=None, choices=[c.name for c in CASES],
+                        help="only these cases")
+    parser.add_argument("--no-tables", action="store_true", help="skip the delay and falls tables")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.set_defaults(func=run, size="full")
+    assert set(SIZES) >= {"tiny", "quick", "full"}
+
+
+def run(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.paper import run_paper
+
+    summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet)
+    print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s)")
+    return 0

@@ -1,0 +1,106 @@
+"""One interface over the paper's three environments, for the paper runner.
+
+An environment here already contains its base controllers: step(m) applies
+controller m to the current state. reset() returns s_0 ~ mu (empty queues,
+s_1 of the chain, a seeded cartpole start).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Protocol
+
+import numpy as np
+
+from improper_ros.envs import chain_mdp
+from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+from improper_ros.experiments.paper_cases import PaperCase
+from improper_ros.policies.queue_policies import make_queue_policy
+
+
+class ControlledEnv(Protocol):
+    state_dim: int
+    episodic: bool  # True: done ends an episode and the runner resets
+
+    def reset(self) -> Any: ...
+
+    def step(self, controller: int) -> tuple[float, Any, bool]:
+        """(reward, next state, done) after one step of base controller `controller`."""
+
+
+def queue_network(case: PaperCase, steps: int) -> QueueNetworkConfig:
+    return QueueNetworkConfig(
+        rates=case.rates, schedules=NETWORKS[case.network], buffer=case.buffer,
+        rate_changes=tuple(RatePhase(start, rates) for start, rates in case.switch_steps(steps)),
+    )
+
+
+class QueueEnv:
+    episodic = False
+
+    def __init__(self, case: PaperCase, steps: int, seed: int) -> None:
+        self.net = QueueNetwork(queue_network(case, steps), seed=seed)
+        self.policies = [
+            make_queue_policy(spec, self.net.schedules, tie_break=case.tie_break, seed=seed + 1000 * (i + 1))
+            for i, spec in enumerate(case.controllers)
+        ]
+        self.state_dim = self.net.num_queues
+        self._state: list[int] = []
+
+    def reset(self) -> list[int]:
+        self._state = self.net.reset()
+        return self._state
+
+    def step(self, controller: int) -> tuple[float, list[int], bool]:
+        reward, self._state = self.net.step(self.policies[controller](self._state))
+        return reward, self._state, False
+
+
+class ChainEnv:
+    episodic = True
+    state_dim = chain_mdp.NUM_STATES
+
+    def __init__(self, seed: int) -> None:
+        self.mdp = chain_mdp.ChainMDP()
+        self._uniforms = np.random.default_rng(seed + 31)
+
+    def reset(self) -> np.ndarray:
+        return self.mdp.reset()
+
+    def step(self, controller: int) -> tuple[float, np.ndarray, bool]:
+        action = chain_mdp.controller_action(controller, self.mdp.position, self._uniforms.random())
+        return self.mdp.step(action)
+
+
+class CartpoleControlledEnv:
+    episodic = True
+    state_dim = 4
+
+    def __init__(self, gains: list[np.ndarray], env: Any, seed: int) -> None:
+        self.gains = gains
+        self.env = env
+        self._seed = seed
+        self._episode = 0
+        self._state = np.zeros(4)
+
+    def reset(self) -> np.ndarray:
+        self._state = self.env.reset(seed=self._seed * 100_003 + self._episode)
+        self._episode += 1
+        return self._state
+
+    def step(self, controller: int) -> tuple[float, np.ndarray, bool]:
+        self._state, reward, fell, truncated = self.env.step(-float(self.gains[controller] @ self._state))
+        return reward, self._state, fell or truncated
+
+
+def make_env(case: PaperCase, steps: int, seed: int, cartpole: Any | None = None) -> ControlledEnv:
+    """The environment of a case; cartpole needs (gains by name, CartpoleEnv) from the caller."""
+    if case.env == "queue":
+        return QueueEnv(case, steps, seed)
+    if case.env == "chain":
+        return ChainEnv(seed)
+    if case.env == "cartpole":
+        if cartpole is None:
+            raise ValueError("the cartpole case needs its gains and simulator")
+        gains, env = cartpole
+        return CartpoleControlledEnv([gains[name] for name in case.controllers], env, seed)
+    raise ValueError(f"unknown environment {case.env!r}")

@@ -1,0 +1,54 @@
+"""The paper's two tables: path-graph mean packet delays and cartpole falls.
+
+Delays: each base controller alone on the 4-queue path graph at rates 0.495,
+mean delay by Little's law = mean total backlog / total arrival rate. The
+paper (200 trials) does not give horizon or buffer; these are parameters,
+and the MER row is given with both tie-breaking rules.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+import numpy as np
+
+from improper_ros.experiments.cartpole import CartpoleExperimentConfig, run_table
+from improper_ros.experiments.paper_cases import PATH4_CONTROLLERS, PaperCase
+from improper_ros.experiments.paper_runner import run_trial
+
+PAPER_DELAYS = {"max_weight": 22.11, "mer": 20.96, "serve:0+2": 80.10, "serve:1+3": 80.22, "serve:0+3": 80.13}
+PAPER_FALLS = {"K1": 38, "K2": 46, "learned": 8, "K_opt": 0}
+
+DELAY_CASE = PaperCase(
+    name="path4_delays", title="path graph delays", figure="Table 2", family="fixed", env="queue",
+    network="path4", controllers=PATH4_CONTROLLERS, target=(), rates=(0.495,) * 4, steps=5_000,
+    buffer=80, tie_break="max_weight", record_every=5_000,
+)
+
+
+def controller_delay(case: PaperCase, controller: str, trials: int, slots: int) -> dict[str, float]:
+    single = dataclasses.replace(case, controllers=(controller,))
+    delays = []
+    for seed in range(trials):
+        trial = run_trial(single, "fixed:1", "default", slots, seed=20_000 + seed)
+        delays.append(trial.costs.mean() / sum(case.rates))
+    return {"mean": float(np.mean(delays)), "std": float(np.std(delays)),
+            "stderr": float(np.std(delays) / np.sqrt(len(delays)))}
+
+
+def delay_table(trials: int, slots: int = 5_000, buffer: int = 80) -> dict[str, Any]:
+    case = dataclasses.replace(DELAY_CASE, buffer=buffer)
+    rows = {c: controller_delay(case, c, trials, slots) for c in PATH4_CONTROLLERS}
+    rows["mer (random ties)"] = controller_delay(dataclasses.replace(case, tie_break="random"), "mer", trials, slots)
+    return {"settings": {"trials": trials, "slots": slots, "buffer": buffer, "rates": list(case.rates),
+                         "tie_break": "max_weight (MER row also with random)", "delay": "Little: backlog / 1.98"},
+            "rows": rows, "paper": PAPER_DELAYS}
+
+
+def falls_table(trials: int, learning_steps: int, max_steps: int = 500) -> dict[str, Any]:
+    result = run_table(
+        CartpoleExperimentConfig(trials=trials, learning_steps=learning_steps, max_steps=max_steps), progress=False,
+    )
+    return {"rows": {k: result[k] for k in ("K1", "K2", "learned", "K_opt")}, "setup": result["setup"],
+            "learning": result["learning"], "paper": PAPER_FALLS}

@@ -30,7 +30,10 @@ lint: setup
 	$(VENV)/bin/ruff check improper_ros test bench
 
 bench: setup
-	$(PY) bench/core_ticks_per_second.py
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
+
+paper: setup
+	$(PY) -m improper_ros.experiments.paper_cli --out build/paper --quick
 
 clean:
 	rm -rf build *.egg-info

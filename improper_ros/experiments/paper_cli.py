@@ -6,6 +6,7 @@ register() takes the *experiment* subparsers, like cartpole_cli.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from improper_ros.experiments.paper_cases import CASES, SIZES
@@ -36,3 +37,15 @@ def run(args: argparse.Namespace) -> int:
     summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet)
     print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s)")
     return 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m improper_ros.experiments.paper_cli --out DIR --quick` (before the experiment CLI wires it)."""
+    parser = argparse.ArgumentParser(prog="improper-ros experiment")
+    register(parser.add_subparsers(dest="experiment", required=True))
+    args = parser.parse_args(["paper", *(sys.argv[1:] if argv is None else argv)])
+    return int(args.func(args))
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,42 @@
+"""`improper-ros bench`: write BENCHMARKS.md; `bench latency` if that bench is installed.
+
+register(subparsers) takes the top-level subparsers (improper_ros.cli).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+LATENCY_CANDIDATES = (Path("build/latency.json"), Path("bench/latency.json"))
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("bench", help="benchmarks: BENCHMARKS.md (paper table, latency, ticks/s)")
+    parser.add_argument("--out", type=Path, default=Path("BENCHMARKS.md"))
+    parser.add_argument("--paper-dir", type=Path, default=Path("build/paper"),
+                        help="where `experiment paper` writes; run --quick there unless --reuse finds summary.json")
+    parser.add_argument("--reuse", action="store_true", help="use an existing DIR/summary.json")
+    parser.add_argument("--latency-json", type=Path, default=None,
+                        help=f"latency bench output (default: first of {[str(p) for p in LATENCY_CANDIDATES]})")
+    parser.add_argument("--ticks-script", type=Path, default=Path("bench/core_ticks_per_second.py"))
+    parser.set_defaults(func=run)
+    benches = parser.add_subparsers(dest="bench")
+    try:
+        from improper_ros.experiments.latency_bench import register as register_latency
+    except ImportError:
+        return
+    register_latency(benches)
+
+
+def run(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.paper import run_paper
+    from improper_ros.experiments.paper_benchmarks import write_benchmarks
+
+    summary = args.paper_dir / "summary.json"
+    if not (args.reuse and summary.is_file()):
+        run_paper(args.paper_dir, "quick")
+    latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
+    write_benchmarks(args.out, summary, latency, args.ticks_script)
+    print(f"wrote {args.out}")
+    return 0

@@ -1,0 +1,27 @@
+"""BENCHMARKS.md gathers the paper table, ticks/s and the machine; missing parts say 'not measured'."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from improper_ros.experiments import bench_cli, paper_cli
+from improper_ros.experiments.paper_benchmarks import write_benchmarks
+
+
+def test_benchmarks_file_from_a_tiny_paper_run(tmp_path: Path) -> None:
+    assert paper_cli.main(["--out", str(tmp_path / "paper"), "--tiny", "--quiet", "--no-tables",
+                           "--cases", "nac_equal_rates"]) == 0
+    out = tmp_path / "BENCHMARKS.md"
+    text = write_benchmarks(out, tmp_path / "paper" / "summary.json", None, tmp_path / "missing.py")
+    assert out.read_text() == text
+    assert "nac_equal_rates" in text
+    assert "nproc" in text and "Python" in text
+    assert text.count("not measured") >= 3  # latency, ticks/s (script missing), lock-step rate
+
+
+def test_bench_subcommand_parses() -> None:
+    parser = argparse.ArgumentParser(prog="improper-ros")
+    bench_cli.register(parser.add_subparsers(dest="command", required=True))
+    args = parser.parse_args(["bench", "--out", "x.md", "--reuse"])
+    assert args.func is bench_cli.run and args.reuse

@@ -107,8 +107,9 @@ def test_95_percent_intervals_cover_at_least_9_of_10_true_values(tmp_path: Path)
     pdis_inside = sum(e["pdis_interval"][0] <= v <= e["pdis_interval"][1] for e, v in pairs)
     print("\n".join(rows), f"\ninside: WIS {wis_inside}/10, PDIS {pdis_inside}/10")
     assert wis_inside >= 9, "\n".join(rows)
-    # PDIS is unbiased but its weights are heavy-tailed, so a percentile bootstrap over 600 segments
-    # undercovers for the candidates furthest from the log: over 18 logs it covered 9+ of 10 in 15.
+    # Over 28 logs of this set-up (seeds 3..273) the intervals covered 9+ of 10 in 26 (WIS) and 24 (PDIS);
+    # per candidate 96 % and 95 %. PDIS weights are heavy-tailed, so when a log misses the rare heavy
+    # segments several far candidates miss together (worst log: 6 of 10): PDIS gets the looser bound.
     assert pdis_inside >= 7, "\n".join(rows)
     assert all(e["warning"] is None for e in estimates), "\n".join(rows)
     assert extreme["warning"] and "effective sample size" in extreme["warning"]

@@ -9,8 +9,11 @@ answer to the current state. Topics are delivered in order *within* a topic
 - TransitionAssembler matches rewards to transitions first-in first-out:
   the k-th reward belongs to the k-th transition (s_k, m_k, s_{k+1}),
   whether it arrives before or after s_{k+1}. A reward that arrives while no
-  forwarded selection awaits one (before the first tick, after a restart, or
-  after a fallback tick) belongs to no transition of ours and is dropped.
+  forwarded selection awaits one (before the first tick, after a restart)
+  belongs to no transition of ours and is dropped. A tick whose command was
+  forwarded but must not be learned from (the fallback, a lock) still awaits
+  its reward, so that reward cannot slide onto the next learned tick; the
+  transition is consumed and discarded instead.
 - CommandBuffer numbers each controller's answers: its next command answers
   the state after the one its previous command answered. An answer can lag
   any number of states (a controller that was not chosen may be slow) but
@@ -43,10 +46,13 @@ class Transition:
 @dataclass
 class _Pending:
     state: np.ndarray
-    controller: int
-    probs_used: np.ndarray
+    controller: int  # _UNLEARNED: forwarded but not learned from
+    probs_used: np.ndarray | None
     next_state: np.ndarray
     tick: int
+
+
+_UNLEARNED = -1  # selection marker of a forwarded tick that must not be learned from
 
 
 class TransitionAssembler:
@@ -60,6 +66,7 @@ class TransitionAssembler:
         self._pending: deque[_Pending] = deque()
         self._rewards: deque[float] = deque()
         self._last: tuple[np.ndarray, int | None, np.ndarray | None, int] | None = None
+        self.discarded = 0  # transitions of unlearned ticks, consumed with their reward
         self._awaiting_reward = 0  # selections made whose reward has not arrived
         self._awaiting_done = 0  # the same for done flags (they may arrive before the reward)
         self.dropped = 0  # transitions or rewards discarded because the other never came
@@ -85,6 +92,11 @@ class TransitionAssembler:
             self._awaiting_reward += 1
             self._awaiting_done += int(self.uses_done)
         self._last = (state, controller, probs_used, tick)
+
+    def on_unlearned_forward(self) -> None:
+        """A command was forwarded for the latest state that must not be learned from."""
+        if self._last is not None:  # no state since a reset: no transition to mark
+            self.on_selection(_UNLEARNED, None)
 
     def on_reward(self, reward: float) -> list[Transition]:
         if self._awaiting_reward == 0:
@@ -121,9 +133,11 @@ class TransitionAssembler:
         while self._pending and self._rewards and (self._dones or not self.uses_done):
             p = self._pending.popleft()
             ended = self._dones.popleft() if self.uses_done else False
-            complete.append(
-                Transition(p.state, p.controller, p.probs_used, self._rewards.popleft(), p.next_state, p.tick, ended)
-            )
+            reward = self._rewards.popleft()
+            if p.controller == _UNLEARNED:
+                self.discarded += 1
+                continue
+            complete.append(Transition(p.state, p.controller, p.probs_used, reward, p.next_state, p.tick, ended))
         return complete
 
 

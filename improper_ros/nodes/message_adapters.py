@@ -57,22 +57,44 @@ def check_reward(value: float) -> float:
     return float(value)
 
 
+_SCALAR_TYPES = ("Float64", "Float32", "Int8", "Int16", "Int32", "Int64", "UInt8", "UInt16", "UInt32", "UInt64")
+_ARRAY_TYPES = tuple(f"{t}MultiArray" for t in _SCALAR_TYPES)
+_TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
+# the command types whose numbers command_limits applies to; any other type is forwarded untouched
+CLAMPED_FIELDS: dict[str, tuple[str, ...]] = {
+    **{f"std_msgs/msg/{t}": ("data",) for t in (*_SCALAR_TYPES, *_ARRAY_TYPES)},
+    "geometry_msgs/msg/Twist": _TWIST_FIELDS,
+    "geometry_msgs/msg/TwistStamped": tuple(f"twist.{f}" for f in _TWIST_FIELDS),
+}
+
+
+def type_name(msg_or_type: Any) -> str:
+    """'std_msgs/msg/Float64' for a message (or its class)."""
+    cls = msg_or_type if isinstance(msg_or_type, type) else type(msg_or_type)
+    return f"{cls.__module__.split('.')[0]}/msg/{cls.__name__}"
+
+
 def numeric_fields(msg: Any) -> list[str]:
-    """Names of the numeric payload fields that command_limits apply to."""
-    if hasattr(msg, "linear") and hasattr(msg, "angular"):
-        return ["linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z"]
-    if hasattr(msg, "twist") and hasattr(msg.twist, "linear"):
-        return [
-            "twist.linear.x",
-            "twist.linear.y",
-            "twist.linear.z",
-            "twist.angular.x",
-            "twist.angular.y",
-            "twist.angular.z",
-        ]
-    if hasattr(msg, "data"):
-        return ["data"]
-    return []
+    """Names of the numeric payload fields that command_limits apply to (none for other types)."""
+    return list(CLAMPED_FIELDS.get(type_name(msg), ()))
+
+
+def check_limits(values: np.ndarray, limits: Sequence[float], what: str) -> None:
+    """InputRejected if any value lies outside limits = [low, high] (no limits: anything finite)."""
+    if len(limits) == 2 and values.size and (values.min() < limits[0] or values.max() > limits[1]):
+        raise InputRejected(f"{what} outside [{limits[0]:g}, {limits[1]:g}]")
+
+
+def discover_type(topics_and_types: Sequence[tuple[str, Sequence[str]]], wanted: Sequence[str]) -> str | None:
+    """The one message type the graph advertises on the wanted topics, None while none is.
+
+    Several types on those topics is a misconfigured graph: ValueError, as
+    the mixer forwards exactly one type.
+    """
+    found = {t for name, types in topics_and_types if name in wanted for t in types}
+    if len(found) > 1:
+        raise ValueError(f"topics {list(wanted)} carry several types: {sorted(found)}")
+    return next(iter(found), None)
 
 
 def _get(msg: Any, path: str) -> Any:
@@ -88,9 +110,13 @@ def _set(msg: Any, path: str, value: Any) -> None:
     setattr(msg, last, value)
 
 
-def check_command(msg: Any, limits: Sequence[float] = ()) -> Any:
-    """Reject non-finite numeric commands; clamp to limits = [low, high] (all fields) if given."""
-    for path in numeric_fields(msg):
+def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
+    """Reject non-finite numeric commands (and arrays of another size than `size`, when set);
+    clamp to limits = [low, high] (all numeric fields) if given. Other types pass untouched."""
+    fields = numeric_fields(msg)
+    if size and fields == ["data"] and not isinstance(msg.data, int | float) and len(msg.data) != size:
+        raise InputRejected(f"command has {len(msg.data)} values, expected {size}")
+    for path in fields:
         value = _get(msg, path)
         values = np.asarray(value, dtype=float).ravel()
         if not np.all(np.isfinite(values)):

@@ -1,0 +1,254 @@
+"""The mixer's ROS parameters: declarations with descriptors, and validation of changes.
+
+Read-only parameters need a restart (rclpy refuses to change them); all others
+can be set at run time and are validated here as a whole configuration (the
+current values with the change applied), so a change that would leave the
+mixer inconsistent is rejected with a reason and nothing is applied.
+
+Conventions for "unset" list values, because a ROS parameter array cannot be
+declared empty with a type: `[0.0]` for double arrays (theta_init,
+fixed_probabilities, *_limits) and `[""]` for string arrays (locks,
+controller_timeouts); an empty list is accepted as unset too.
+
+Per-controller timeouts: `controller_timeouts` is a list of "name:seconds"
+entries (e.g. ["slow_planner:2.0"]); a controller without an entry uses
+`command_timeout`. Keyed by name rather than aligned by index, so adding or
+removing controllers at run time cannot silently shift timeouts onto the
+wrong controller; an entry for a removed controller simply stops applying.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.node import Node
+
+from improper_ros.core.acil import ACILConfig
+from improper_ros.core.baselines import check_probabilities
+from improper_ros.core.learners import LEARNER_ALGORITHMS, acil_config, make_learner
+
+LEARNER_PARAMETERS = (
+    "variant",
+    "actor_step_size",
+    "critic_step_size",
+    "fisher_regularization",
+    "discount",
+    "actor_batch",
+    "critic_batch",
+    "critic_iterations",
+    "min_gain",
+    "theta_init",
+    "exp3_learning_rate",
+    "exp3_exploration",
+)
+# one source of truth for learner defaults: the core's own config
+DEFAULTS = ACILConfig()
+POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
+COUNT = [IntegerRange(from_value=1, to_value=100000)]
+SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
+# a name that can be one token of a ROS topic name (controllers/<name>/command)
+_NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+_TOPIC = re.compile(r"^[~/]?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
+
+
+def _descriptor(description: str, read_only: bool = False, **ranges: Any) -> ParameterDescriptor:
+    return ParameterDescriptor(description=description, read_only=read_only, **ranges)
+
+
+def declare_mixer_parameters(node: Node) -> None:
+    """Every DESIGN.md parameter (and the mixer's own), with descriptions and ranges."""
+    d = node.declare_parameter
+    d(
+        "controllers",
+        ["serve0", "serve1"],
+        _descriptor("Controller names; each publishes on controllers/<name>/command. Changeable at run time"),
+    )
+    d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
+    d("variant", "robust", _descriptor("ACIL update: robust (package default) or paper (exactly Alg. 2-3)"))
+    d("actor_step_size", DEFAULTS.actor_step_size, _descriptor("alpha, actor step size", floating_point_range=POSITIVE))
+    d(
+        "critic_step_size",
+        DEFAULTS.critic_step_size,
+        _descriptor("beta, critic step size", floating_point_range=POSITIVE),
+    )
+    d(
+        "fisher_regularization",
+        DEFAULTS.fisher_regularization,
+        _descriptor("lambda in (F + lambda I)^-1", floating_point_range=POSITIVE),
+    )
+    unit = [FloatingPointRange(from_value=0.0, to_value=0.999)]
+    d("discount", DEFAULTS.discount, _descriptor("gamma", floating_point_range=unit))
+    d("actor_batch", DEFAULTS.actor_batch, _descriptor("B, transitions per actor step", integer_range=COUNT))
+    d("critic_batch", DEFAULTS.critic_batch, _descriptor("H, transitions per critic step", integer_range=COUNT))
+    d(
+        "critic_iterations",
+        DEFAULTS.critic_iterations,
+        _descriptor("T_c, critic steps per actor step", integer_range=COUNT),
+    )
+    d("min_gain", DEFAULTS.min_gain, _descriptor("robust variant: floor of the sign-agreement step gain"))
+    d("exp3_learning_rate", 0.01, _descriptor("EXP3 learning rate", floating_point_range=POSITIVE))
+    d("exp3_exploration", 0.05, _descriptor("EXP3 uniform exploration in (0, 1]"))
+    d("features", DEFAULTS.features, _descriptor("phi(s): identity, scaled, quadratic or bias", read_only=True))
+    d("feature_scale", DEFAULTS.feature_scale, _descriptor("states are divided by this before phi", read_only=True))
+    d("theta_init", [0.0], _descriptor("initial theta, one per controller ([0.0] = uniform)"))
+    d("learning_enabled", True, _descriptor("false freezes theta (still mixes)"))
+    d("fixed_probabilities", [0.0], _descriptor("pi for algorithm=fixed; must sum to 1 ([0.0] = uniform)"))
+    d(
+        "command_timeout",
+        0.5,
+        _descriptor(
+            "seconds after which a silent controller is stale (ROS time in timer mode, steady time in lock-step)",
+            floating_point_range=SECONDS,
+        ),
+    )
+    d("controller_timeouts", [""], _descriptor('per-controller timeouts, "name:seconds"; others use command_timeout'))
+    d(
+        "fallback_controller",
+        "",
+        _descriptor("forwarded when none is fresh or a lock is engaged; empty = none"),
+    )
+    d("locks", [""], _descriptor("std_msgs/Bool topics; true (or silent past lock_timeout) = only the fallback"))
+    d(
+        "lock_timeout",
+        0.0,
+        _descriptor(
+            "seconds without a lock message after which it is engaged (never heard counts); 0 = locks never time out",
+            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
+        ),
+    )
+    d("tick", "state", _descriptor("state: one tick per state message (lock-step); timer: rate_hz", read_only=True))
+    d(
+        "rate_hz",
+        50.0,
+        _descriptor(
+            "tick rate for tick=timer",
+            read_only=True,
+            floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)],
+        ),
+    )
+    d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
+    d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
+    d("checkpoint_period", 1000, _descriptor("ticks between checkpoints", integer_range=COUNT))
+    d(
+        "command_type",
+        "std_msgs/msg/Int32",
+        _descriptor("message type of every command topic; empty = discover it from the graph", read_only=True),
+    )
+    d(
+        "state_type",
+        "sensor_msgs/msg/JointState",
+        _descriptor("JointState or std_msgs/msg/Float64MultiArray; empty = discover it from the graph", read_only=True),
+    )
+    d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True))
+    d("state_limits", [0.0], _descriptor("[low, high]: states with a value outside are rejected; [0.0] = none"))
+    d("reward_limits", [0.0], _descriptor("[low, high]: rewards outside are rejected; [0.0] = none"))
+    d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
+    d(
+        "command_size",
+        0,
+        _descriptor(
+            "values per array command (e.g. Float64MultiArray); others are rejected; 0 = any",
+            integer_range=[IntegerRange(from_value=0, to_value=100000)],
+        ),
+    )
+    d(
+        "done_topic",
+        "",
+        _descriptor("std_msgs/Bool episode-end flag per step (episodic simulators); empty = none", read_only=True),
+    )
+
+
+def unset(values: Sequence[Any] | None) -> bool:
+    """True for the "not set" conventions of list parameters: [], [0.0], [""]."""
+    return values is None or len(values) == 0 or list(values) in ([0.0], [""])
+
+
+def limits_of(values: Sequence[float]) -> tuple[float, ...]:
+    return () if unset(values) else (float(values[0]), float(values[1]))
+
+
+def string_list(values: Sequence[str] | None) -> list[str]:
+    return [] if unset(values) else [v for v in values if v]
+
+
+def parse_controller_timeouts(entries: Sequence[str] | None) -> dict[str, float]:
+    """["name:seconds", ...] -> {name: seconds}; ValueError naming the bad entry."""
+    timeouts = {}
+    for entry in string_list(entries):
+        name, sep, seconds = entry.partition(":")
+        try:
+            value = float(seconds)
+        except ValueError:
+            value = math.nan
+        if not sep or not name or not math.isfinite(value) or value <= 0:
+            raise ValueError(f'controller_timeouts entry {entry!r} is not "name:seconds" with seconds > 0')
+        timeouts[name.strip()] = value
+    return timeouts
+
+
+def learner_settings(values: Mapping[str, Any], num_controllers: int) -> dict[str, Any]:
+    """The learner factory's settings from parameter values; list values of the wrong size mean unset."""
+    names = (*LEARNER_PARAMETERS, "features", "feature_scale", "fixed_probabilities", "seed")
+    settings = {name: values.get(name) for name in names}
+    for name in ("theta_init", "fixed_probabilities"):
+        value = list(settings.get(name) or [])
+        settings[name] = value if len(value) == num_controllers and not unset(value) else None
+    return settings
+
+
+def _check_limits(name: str, values: Sequence[float]) -> None:
+    if unset(values):
+        return
+    if len(values) != 2 or not all(math.isfinite(v) for v in values) or values[0] > values[1]:
+        raise ValueError(f"{name} must be [low, high] with finite low <= high (or [0.0] for none)")
+
+
+def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
+    """ValueError with the reason if applying `changes` to `current` leaves a bad configuration."""
+    merged = {**current, **changes}
+    controllers = list(merged["controllers"])
+    if not controllers or "" in controllers or len(set(controllers)) != len(controllers):
+        raise ValueError(f"controllers must be unique, non-empty names, got {controllers}")
+    bad = [name for name in controllers if not _NAME.match(name)]
+    if bad:
+        raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
+    fallback = merged["fallback_controller"]
+    if fallback and fallback not in controllers:
+        raise ValueError(f"fallback_controller {fallback!r} is not one of {controllers}")
+    algorithm = merged["algorithm"]
+    if algorithm not in LEARNER_ALGORITHMS:
+        raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
+    settings = learner_settings(merged, len(controllers))
+    if algorithm in ("nac", "ac"):
+        acil_config(algorithm, settings).validate()
+    elif algorithm == "spge":
+        make_learner("spge", len(controllers), 1, settings)
+    elif algorithm == "exp3":
+        make_learner("exp3", len(controllers), 1, settings)
+    theta = changes.get("theta_init")
+    bad_theta = theta is not None and not unset(theta)
+    if bad_theta and (len(theta) != len(controllers) or not all(math.isfinite(t) for t in theta)):
+        raise ValueError(f"theta_init needs {len(controllers)} finite values, got {list(theta)}")
+    fixed = merged["fixed_probabilities"]
+    # after a controllers change the fixed learner is resized in place; the old vector is only checked when set
+    if ("fixed_probabilities" in changes or (algorithm == "fixed" and "algorithm" in changes)) and not unset(fixed):
+        check_probabilities(fixed, len(controllers))
+    for name in ("command_limits", "state_limits", "reward_limits"):
+        _check_limits(name, merged[name])
+    if not (math.isfinite(merged["command_timeout"]) and merged["command_timeout"] > 0):
+        raise ValueError("command_timeout must be a positive number of seconds")
+    timeouts = parse_controller_timeouts(merged["controller_timeouts"])
+    unknown = sorted(set(timeouts) - set(controllers))
+    if "controller_timeouts" in changes and unknown:
+        raise ValueError(f"controller_timeouts name controllers that do not exist: {unknown}")
+    locks = string_list(merged["locks"])
+    if len(set(locks)) != len(locks) or not all(_TOPIC.match(topic) for topic in locks):
+        raise ValueError(f"locks must be distinct topic names, got {locks}")
+    if not (math.isfinite(merged["lock_timeout"]) and merged["lock_timeout"] >= 0):
+        raise ValueError("lock_timeout must be >= 0 seconds")
+    if not 0.0 < merged["exp3_exploration"] <= 1.0:
+        raise ValueError("exp3_exploration must be in (0, 1]")

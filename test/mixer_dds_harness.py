@@ -1,0 +1,170 @@
+"""A timer-mode mixer graph over DDS for the mixer's integration tests (imported by test_mixer_*.py).
+
+Controllers are real queue_controller processes on the 4-queue path graph
+running `serve:i`, so controller ci always answers with the constant i: every
+forwarded value on `command` names its source. The test process plays the
+environment (a stamped state at STATE_HZ, a reward per state), may publish
+lock topics, and records what the mixer forwards.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+import time
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
+from rcl_interfaces.srv import GetParameters, SetParameters
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
+from std_srvs.srv import Trigger
+
+from improper_ros.experiments.ros_processes import NodeProcess
+
+STATE_HZ = 50.0
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def domain_for(offset: int) -> int:
+    """This test's own ROS_DOMAIN_ID in 120..139."""
+    return 120 + (os.getpid() + offset) % 20
+
+
+def controller(name: str, value: int, domain: int, logs: Path) -> NodeProcess:
+    """A controller that always publishes `value` (serve:value on path4) on controllers/<name>/command."""
+    args = ["-r", f"__node:={name}", "-p", f"name:={name}", "-p", f"policy:=serve:{value}", "-p", "network:=path4"]
+    return NodeProcess("queue_controller_node", args, domain, logs / f"{name}.log", name)
+
+
+def mixer(domain: int, logs: Path, parameters: dict[str, str], log_name: str = "mixer.log") -> NodeProcess:
+    defaults = {
+        "tick": "timer",
+        "rate_hz": "50.0",
+        "command_type": "std_msgs/msg/Int32",
+        "state_type": "sensor_msgs/msg/JointState",
+        "algorithm": "fixed",
+        "command_timeout": "0.3",
+    }
+    args = [a for k, v in {**defaults, **parameters}.items() for a in ("-p", f"{k}:={v}")]
+    return NodeProcess("mixer_node", args, domain, logs / log_name, "mixer")
+
+
+class Harness:
+    """Environment + observer node in the test process, spun on a background thread."""
+
+    def __init__(self, domain: int, locks: Sequence[str] = ()) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("mixer_test_harness", context=self.context)
+        self.lock = threading.Lock()
+        self.commands: list[tuple[float, int]] = []  # (monotonic receipt time, value)
+        self.probabilities: list[tuple[float, list[float], str]] = []
+        self.learning: list[tuple[float, dict[str, float]]] = []
+        self.diagnostics: dict[str, str] = {}
+        self.publish_rewards = True
+        self.lock_values: dict[str, bool | None] = {topic: None for topic in locks}  # None: silent
+        self._state_pub = self.node.create_publisher(JointState, "state", 10)
+        self._reward_pub = self.node.create_publisher(Float64, "reward", RELIABLE)
+        self._lock_pubs = {topic: self.node.create_publisher(Bool, topic, 10) for topic in locks}
+        self.node.create_subscription(Int32, "command", self._on_command, RELIABLE)
+        self.node.create_subscription(Float64MultiArray, "mixer/probabilities", self._on_probabilities, RELIABLE)
+        self.node.create_subscription(Float64MultiArray, "mixer/learning", self._on_learning, RELIABLE)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.set_client = self.node.create_client(SetParameters, "/mixer/set_parameters")
+        self.get_client = self.node.create_client(GetParameters, "/mixer/get_parameters")
+        self.save_client = self.node.create_client(Trigger, "/mixer/save")
+        self.node.create_timer(1.0 / STATE_HZ, self._tick)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    # --- environment ---------------------------------------------------------
+    def _tick(self) -> None:
+        state = JointState(position=[3.0, 1.0, 2.0, 0.0])
+        state.header.stamp = self.node.get_clock().now().to_msg()
+        if self.publish_rewards:
+            self._reward_pub.publish(Float64(data=-6.0))
+        self._state_pub.publish(state)
+        for topic, value in self.lock_values.items():
+            if value is not None:
+                self._lock_pubs[topic].publish(Bool(data=value))
+
+    # --- observations --------------------------------------------------------
+    def _on_command(self, msg: Int32) -> None:
+        with self.lock:
+            self.commands.append((time.monotonic(), msg.data))
+
+    def _on_probabilities(self, msg: Float64MultiArray) -> None:
+        with self.lock:
+            self.probabilities.append((time.monotonic(), list(msg.data), msg.layout.dim[0].label))
+
+    def _on_learning(self, msg: Float64MultiArray) -> None:
+        labels = msg.layout.dim[0].label.split(",")
+        with self.lock:
+            self.learning.append((time.monotonic(), dict(zip(labels, msg.data, strict=True))))
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "improper_ros: mixer":
+                with self.lock:
+                    self.diagnostics = {kv.key: kv.value for kv in status.values}
+
+    def values_between(self, start: float, end: float = float("inf")) -> set[int]:
+        with self.lock:
+            return {v for t, v in self.commands if start <= t <= end}
+
+    def wait_for(self, condition: Callable[[], Any], timeout: float, what: str) -> Any:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            result = condition()
+            if result:
+                return result
+            time.sleep(0.05)
+        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+    def wait_for_values(self, values: set[int], since: float, timeout: float = 15.0) -> None:
+        self.wait_for(lambda: values <= self.values_between(since), timeout, f"forwarded values {values}")
+
+    def diagnostic(self, key: str) -> str | None:
+        with self.lock:
+            return self.diagnostics.get(key)
+
+    # --- services ------------------------------------------------------------
+    def _call(self, client: Any, request: Any, timeout: float = 10.0) -> Any:
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise AssertionError(f"service {client.srv_name} not available")
+        future = client.call_async(request)
+        self.wait_for(future.done, timeout, f"reply from {client.srv_name}")
+        return future.result()
+
+    def set_parameter(self, name: str, value: Any) -> tuple[bool, str]:
+        request = SetParameters.Request(parameters=[Parameter(name, value=value).to_parameter_msg()])
+        result = self._call(self.set_client, request).results[0]
+        return result.successful, result.reason
+
+    def get_parameter(self, name: str) -> Any:
+        value = self._call(self.get_client, GetParameters.Request(names=[name])).values[0]
+        return Parameter.from_parameter_msg(_named(name, value)).value
+
+    def save(self) -> bool:
+        return self._call(self.save_client, Trigger.Request()).success
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+        self._thread.join(timeout=5)
+
+
+def _named(name: str, value: Any) -> Any:
+    from rcl_interfaces.msg import Parameter as ParameterMsg
+
+    return ParameterMsg(name=name, value=value)

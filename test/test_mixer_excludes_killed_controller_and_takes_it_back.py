@@ -1,0 +1,84 @@
+"""kill -9 one of three controllers mid-run: it is excluded within command_timeout + one tick,
+no command of it is forwarded after that, and it is mixed in again once it is restarted.
+With every controller dead the mixer goes silent (the fallback is dead too) and keeps running.
+
+Each controller publishes a distinct constant, so the forwarded value names its source.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+from mixer_dds_harness import STATE_HZ, Harness, controller, domain_for, mixer  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+TIMEOUT = 0.3
+TICK = 1.0 / 50.0
+# DDS delivery to the mixer and from it to the test, on two shared cores
+LATENCY = 0.1
+
+
+def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
+    domain = domain_for(0)
+    harness = Harness(domain)
+    processes = [controller(f"c{i}", i, domain, tmp_path) for i in range(3)]
+    mix = mixer(domain, tmp_path, {"controllers": "[c0,c1,c2]", "command_timeout": str(TIMEOUT)})
+    processes.append(mix)
+    try:
+        harness.wait_for_values({0, 1, 2}, since=0.0, timeout=20.0)
+        processes[1].kill()
+        killed = time.monotonic()
+        excluded_by = killed + TIMEOUT + TICK + LATENCY
+        time.sleep(2.0)
+        assert 1 not in harness.values_between(excluded_by), "a stale controller's command was forwarded"
+        assert {0, 2} <= harness.values_between(excluded_by), "the live controllers must still be mixed"
+        with harness.lock:
+            late = [(p, label) for t, p, label in harness.probabilities if t > excluded_by]
+        assert late and all(label == "c0,c1,c2" and p[1] == 0.0 and abs(p[0] - 0.5) < 1e-9 for p, label in late), (
+            "the learner must be told the renormalised probabilities used"
+        )
+        harness.wait_for(lambda: harness.diagnostic("fresh_c1") == "False", 3.0, "c1 reported stale")
+        assert int(harness.diagnostic("stale_c1")) > 0
+        assert harness.diagnostic("stale_forwarded") == "0"
+
+        (tmp_path / "restarted").mkdir()
+        processes[1] = controller("c1", 1, domain, tmp_path / "restarted")
+        restarted = time.monotonic()
+        harness.wait_for_values({1}, since=restarted, timeout=15.0)
+        assert harness.diagnostic("stale_forwarded") == "0"
+        assert mix.alive()
+    finally:
+        for process in reversed(processes):
+            process.stop()
+        harness.close()
+
+
+def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
+    domain = domain_for(1)
+    harness = Harness(domain)
+    processes = [controller(f"c{i}", i, domain, tmp_path) for i in range(2)]
+    mix = mixer(
+        domain,
+        tmp_path,
+        {"controllers": "[c0,c1]", "command_timeout": str(TIMEOUT), "fallback_controller": "c0"},
+    )
+    try:
+        harness.wait_for_values({0, 1}, since=0.0, timeout=20.0)
+        for process in processes:
+            process.kill()
+        dead = time.monotonic()
+        time.sleep(1.5)
+        assert not harness.values_between(dead + TIMEOUT + TICK + LATENCY), "a dead controller's command was forwarded"
+        assert mix.alive(), "the mixer must survive losing every controller"
+        harness.wait_for(lambda: harness.diagnostic("fresh_c0") == "False", 3.0, "diagnostics of the silence")
+        silent = int(harness.diagnostic("silent_ticks"))
+        assert silent > STATE_HZ * 0.5
+        assert harness.diagnostic("stale_forwarded") == "0"
+    finally:
+        mix.stop()
+        harness.close()

@@ -1,0 +1,89 @@
+"""Fuzz ACIL.observe with finite but extreme transitions: theta and w never leave the floats.
+
+The adapters let any finite number through, and 1e300 squared by the
+quadratic features is inf; the learner's divergence guards (critic reset,
+actor step skipped) must keep theta, w and pi finite whatever arrives.
+
+The paper variant has no trust region, so a reward near the float maximum
+gives a finite theta step whose shift by max(theta) overflows to -inf after
+the finiteness guard (reported; see the xfail below). Its fuzz therefore stays
+below 1e150, where that cannot happen within a stream; the robust variant
+(the package default) is fuzzed up to the float maximum.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from improper_ros.core.acil import ACIL, ACILConfig
+
+FUZZ = settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+MAX = 1.7976931348623157e308
+EXTREME = st.sampled_from([0.0, 5e-324, 1e-300, 1e150, -1e150, 1e300, -1e300, MAX, -MAX])
+VALUE = st.one_of(st.floats(-10.0, 10.0), EXTREME, st.floats(-MAX, MAX))
+BELOW_1E150 = st.one_of(
+    st.floats(-10.0, 10.0), st.sampled_from([0.0, 5e-324, 1e-300, 1e100, -1e100]), st.floats(-1e150, 1e150)
+)
+STATE_DIM = 2
+NUM_CONTROLLERS = 3
+
+
+@st.composite
+def transitions(draw: st.DrawFn, value: st.SearchStrategy[float]) -> tuple:
+    state = np.array(draw(st.lists(value, min_size=STATE_DIM, max_size=STATE_DIM)))
+    next_state = np.array(draw(st.lists(value, min_size=STATE_DIM, max_size=STATE_DIM)))
+    controller = draw(st.integers(0, NUM_CONTROLLERS - 1))
+    # the mixer passes the (possibly renormalised) probabilities it sampled with, or None
+    weights = draw(st.none() | st.lists(st.floats(1e-6, 1.0), min_size=NUM_CONTROLLERS, max_size=NUM_CONTROLLERS))
+    probs = None if weights is None else np.array(weights) / sum(weights)
+    return state, controller, draw(value), next_state, probs, draw(st.booleans())
+
+
+def run_and_check(algorithm: str, variant: str, features: str, stream: list) -> None:
+    # short batches so that a 25-transition stream runs several critic and actor steps
+    config = ACILConfig(
+        algorithm=algorithm, variant=variant, features=features, actor_batch=3, critic_batch=2, critic_iterations=2
+    )
+    learner = ACIL(config, NUM_CONTROLLERS, STATE_DIM)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # overflow inside the update is expected; its result is not
+        for state, controller, reward, next_state, probs, done in stream:
+            learner.observe(state, controller, reward, next_state, probs, done=done)
+            assert np.all(np.isfinite(learner.theta)), learner.theta
+            assert np.all(np.isfinite(learner.w)), learner.w
+            probabilities = learner.probabilities()
+            assert np.all(np.isfinite(probabilities)) and abs(probabilities.sum() - 1.0) < 1e-9
+            assert np.all(np.isfinite(learner.gain))
+
+
+ALGORITHM = st.sampled_from(["nac", "ac"])
+FEATURES = st.sampled_from(["identity", "scaled", "quadratic", "bias"])
+
+
+@FUZZ
+@given(ALGORITHM, FEATURES, st.lists(transitions(VALUE), min_size=1, max_size=25))
+def test_robust_variant_stays_finite_up_to_the_float_maximum(algorithm: str, features: str, stream: list) -> None:
+    run_and_check(algorithm, "robust", features, stream)
+
+
+@FUZZ
+@given(ALGORITHM, FEATURES, st.lists(transitions(BELOW_1E150), min_size=1, max_size=25))
+def test_paper_variant_stays_finite_below_1e150(algorithm: str, features: str, stream: list) -> None:
+    run_and_check(algorithm, "paper", features, stream)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="reported bug: ACIL._actor_step checks theta + step for finiteness before shifting by max(theta); "
+    "the shift overflows to -inf (paper variant, no trust region), pi collapses to one controller for good",
+)
+def test_paper_variant_survives_a_reward_at_the_float_maximum() -> None:
+    zero = np.zeros(STATE_DIM)
+    stream = [(zero, c, r, zero, None, False) for c, r in [(0, 0.0)] * 4 + [(0, MAX), (1, 0.0), (1, 0.0)]]
+    run_and_check("nac", "paper", "identity", stream)

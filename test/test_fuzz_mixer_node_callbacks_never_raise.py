@@ -1,0 +1,126 @@
+"""Fuzz the real MixerNode's subscription callbacks: nothing escapes them, rejected input leaves no trace.
+
+An exception out of a callback stops `rclpy.spin`, i.e. kills the mixer, so
+malformed states, rewards and commands must be counted and dropped. The
+callbacks are called directly (the ones rclpy would call, found by topic on
+the node's subscriptions), not over DDS: a message costs microseconds that
+way, so a few hundred streams fit in seconds. Two nodes with the same seed:
+one gets every message, its twin only the valid ones; learning and counters
+must end identical.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import asdict
+from typing import Any
+
+import numpy as np
+import pytest
+import rclpy
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Int32
+
+from improper_ros.nodes.mixer_node import MixerNode
+
+DOMAIN_ID = 152  # nothing is spun, but the nodes still join a domain: keep off the shared ones
+CONTROLLERS = ["a", "b"]
+NODE_ARGS = [
+    "-p", f"controllers:=[{','.join(CONTROLLERS)}]",
+    "-p", "command_type:=std_msgs/msg/Float64",
+    "-p", "state_size:=2",
+    # wall-clock freshness must not differ between the twins: nothing goes stale in a test
+    "-p", "command_timeout:=3600.0",
+    # short batches: a stream of a few dozen messages runs critic and actor steps
+    "-p", "actor_batch:=2", "-p", "critic_batch:=1", "-p", "critic_iterations:=1",
+]  # fmt: skip
+
+NON_FINITE = st.sampled_from([math.nan, math.inf, -math.inf])
+NUMBER = st.one_of(st.floats(-100.0, 100.0), st.floats(-100.0, 100.0), NON_FINITE, st.sampled_from([1e300, -1e300]))
+
+
+@contextmanager
+def ros(args: list[str]) -> Iterator[None]:
+    rclpy.init(args=["--ros-args", *args], domain_id=DOMAIN_ID)
+    try:
+        yield
+    finally:
+        rclpy.try_shutdown()
+
+
+def callbacks(node: MixerNode) -> dict[str, Callable[[Any], None]]:
+    return {subscription.topic_name.lstrip("/"): subscription.callback for subscription in node.subscriptions}
+
+
+# (topic, payload, valid): the oracle's verdict comes from DESIGN.md, not from the adapters
+@st.composite
+def messages(draw: st.DrawFn) -> tuple[str, list[float], bool]:
+    topic = draw(st.sampled_from(["state", "state", "reward", "controllers/a/command", "controllers/b/command"]))
+    size = draw(st.sampled_from([2, 2, 2, 0, 1, 3])) if topic == "state" else 1
+    values = draw(st.lists(NUMBER, min_size=size, max_size=size))
+    return topic, values, len(values) == (2 if topic == "state" else 1) and all(map(math.isfinite, values))
+
+
+def to_message(topic: str, values: list[float]) -> Any:
+    if topic == "state":
+        return JointState(position=values)
+    return Float64(data=values[0])
+
+
+def learned(node: MixerNode) -> dict[str, Any]:
+    learner = node.core.learner
+    return {
+        "theta": None if learner is None else learner.theta.tolist(),
+        "w": None if learner is None else learner.w.tolist(),
+        "counters": asdict(node.core.counters),
+        "tick": node.core.tick,
+    }
+
+
+def test_malformed_messages_never_raise_out_of_callbacks_nor_change_learning() -> None:
+    with ros(NODE_ARGS):
+
+        @settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+        @given(st.lists(messages(), min_size=1, max_size=40))
+        def run(stream: list[tuple[str, list[float], bool]]) -> None:
+            fed_everything, fed_valid_only = MixerNode(), MixerNode()
+            try:
+                everything, valid_only = callbacks(fed_everything), callbacks(fed_valid_only)
+                with warnings.catch_warnings():
+                    warnings.simplefilter("ignore", RuntimeWarning)  # 1e300 squared by the features
+                    for topic, values, valid in stream:
+                        before = learned(fed_everything)
+                        everything[topic](to_message(topic, values))
+                        if valid:
+                            valid_only[topic](to_message(topic, values))
+                        else:
+                            assert learned(fed_everything) == before, f"rejected {topic} {values} changed learning"
+                assert sum(fed_everything.rejected.values()) == sum(not valid for *_, valid in stream)
+                assert learned(fed_everything) == learned(fed_valid_only)
+                if fed_everything.core.learner is not None:
+                    assert np.all(np.isfinite(fed_everything.core.learner.theta))
+            finally:
+                fed_everything.destroy_node()
+                fed_valid_only.destroy_node()
+
+        run()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="reported bug: command_limits given at start-up (--ros-args -p / YAML) skip validate_changes; "
+    "with [-.inf, 1.0] and Int32 commands check_command's math.ceil(-inf) raises OverflowError out of the callback",
+)
+def test_non_finite_command_limits_at_start_up_never_raise_out_of_the_command_callback() -> None:
+    with ros(["-p", "command_limits:=[-.inf, 1.0]"]):
+        node = MixerNode()
+        try:
+            command_callback = callbacks(node)["controllers/serve0/command"]
+            command_callback(Int32(data=0))
+        finally:
+            node.destroy_node()

@@ -68,6 +68,7 @@ class Harness:
         self.probabilities: list[tuple[float, list[float], str]] = []
         self.learning: list[tuple[float, dict[str, float]]] = []
         self.diagnostics: dict[str, str] = {}
+        self.diagnostics_at = 0.0  # monotonic receipt time of the latest /diagnostics
         self.publish_rewards = True
         self.lock_values: dict[str, bool | None] = {topic: None for topic in locks}  # None: silent
         self._state_pub = self.node.create_publisher(JointState, "state", 10)
@@ -116,6 +117,7 @@ class Harness:
             if status.name == "improper_ros: mixer":
                 with self.lock:
                     self.diagnostics = {kv.key: kv.value for kv in status.values}
+                    self.diagnostics_at = time.monotonic()
 
     def values_between(self, start: float, end: float = float("inf")) -> set[int]:
         with self.lock:
@@ -132,6 +134,12 @@ class Harness:
 
     def wait_for_values(self, values: set[int], since: float, timeout: float = 15.0) -> None:
         self.wait_for(lambda: values <= self.values_between(since), timeout, f"forwarded values {values}")
+
+    def diagnostics_since(self, since: float, timeout: float = 3.0) -> dict[str, str]:
+        """The first /diagnostics received after `since` (they come at 1 Hz)."""
+        self.wait_for(lambda: self.diagnostics_at > since, timeout, "diagnostics")
+        with self.lock:
+            return dict(self.diagnostics)
 
     def diagnostic(self, key: str) -> str | None:
         with self.lock:

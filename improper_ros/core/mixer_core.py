@@ -20,9 +20,9 @@ Safety rules, per DESIGN.md:
   that guard and must stay 0).
 - Locks (as in twist_mux). A lock is engaged while its last message was true,
   or while it has been silent for longer than `lock_timeout` (when positive).
-  A lock never heard counts as silent since start, so with a positive
-  lock_timeout it is engaged until its publisher speaks: the safe reading of
-  a dead-man switch that has not checked in. With lock_timeout = 0 locks
+  With a positive lock_timeout a lock never heard is engaged from the start
+  until its publisher speaks (as in twist_mux, whose lock stamps start at 0):
+  the safe reading of a dead-man switch that has not checked in. With lock_timeout = 0 locks
   never time out and a lock never heard is released. While any lock is
   engaged only the fallback is forwarded (or nothing) and nothing is learned.
 - Learning happens only from ticks whose command was sampled from pi; a
@@ -68,9 +68,8 @@ class MixerCounters:
 class LockSet:
     """twist_mux-style locks: engaged when true, or silent for longer than `timeout` (> 0)."""
 
-    def __init__(self, names: Sequence[str], timeout: float, now: float) -> None:
+    def __init__(self, names: Sequence[str], timeout: float) -> None:
         self.timeout = timeout
-        self.started = now
         self._value: dict[str, bool] = {name: False for name in names}
         self._heard: dict[str, float | None] = {name: None for name in names}
 
@@ -82,14 +81,18 @@ class LockSet:
         self._value[name] = engaged
         self._heard[name] = now
 
+    def last_message(self, name: str) -> tuple[bool, float] | None:
+        """(value, time heard) of the newest message on lock `name`, None if never heard."""
+        heard = self._heard.get(name)
+        return None if heard is None else (self._value[name], heard)
+
     def engaged(self, name: str, now: float) -> bool:
         if self._value[name]:
             return True
         if self.timeout <= 0:
             return False
         heard = self._heard[name]
-        # never heard: silent since start (the dead-man switch has not checked in)
-        return now - (self.started if heard is None else heard) > self.timeout
+        return heard is None or now - heard > self.timeout
 
     def any_engaged(self, now: float) -> bool:
         return any(self.engaged(name, now) for name in self._value)
@@ -148,7 +151,7 @@ class MixerCore:
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
-        self.locks = LockSet(locks, lock_timeout, now)
+        self.locks = LockSet(locks, lock_timeout)
         self._locked = False  # as of the latest tick
         self._last_arrival: float | None = None
         self._previous_arrival: float | None = None
@@ -317,13 +320,14 @@ class MixerCore:
         self._waiting = None
         self.last_decision = None
 
-    def set_locks(self, names: Sequence[str], timeout: float, now: float) -> None:
+    def set_locks(self, names: Sequence[str], timeout: float) -> None:
         """New lock topics start as never heard; kept ones keep their last message."""
         previous = self.locks
-        self.locks = LockSet(names, timeout, now)
+        self.locks = LockSet(names, timeout)
         for name in names:
-            if name in previous.names and previous._heard[name] is not None:
-                self.locks.on_lock(name, previous._value[name], previous._heard[name])
+            last = previous.last_message(name)
+            if last is not None:
+                self.locks.on_lock(name, *last)
 
     # --- internals ----------------------------------------------------------
     def _open_tick(self, state: np.ndarray, now: float) -> None:

@@ -188,7 +188,7 @@ class MixerNode(Node):
                 self.lock_subscriptions[topic] = self.create_subscription(
                     Bool, topic, lambda msg, topic=topic: self.core.on_lock(topic, bool(msg.data), self._now()), 10
                 )
-        self.core.set_locks(topics, float(self._p("lock_timeout")), self._now())
+        self.core.set_locks(topics, float(self._p("lock_timeout")))
 
     # --- parameters ---------------------------------------------------------
     def _current_parameters(self) -> dict[str, Any]:

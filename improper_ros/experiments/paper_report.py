@@ -121,4 +121,13 @@ DISCREPANCIES = [
     "- The paper variant of ACIL (alpha = 1e-4, T_c = 20, phi(s) = s) moves theta by ~1e-4 per 650 steps; the "
     "paper's axes count iterations, not steps, so it does not reach the end states within any budget here.",
     "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
+    "- Switching cases count steps after the last switch; a paper variant that never left the uniform start can "
+    "be 'within 0.05' there trivially (spge_two_queue_varying ends at (0.49, 0.49) -> pi* = (0.5, 0.5); "
+    "nac_switch's pi* = (0.445, 0.555) is 0.055 from uniform). Those paper-variant numbers are not convergence.",
+    "- Where the paper variant's budget hits the size's cap (quick: 1e6 steps), '> B' is below 100x the "
+    "default; the full size raises the cap to 2e7.",
+    "- SPGE with SPGEConfig.fast() on the 5-controller path graph does not reach pi(MER) > 0.95 within 3e5 "
+    "steps (it ranks MER first but slowly).",
+    "- Cartpole falls: K1/K2 fall in all trials here (paper: 38 and 46 of 100) with the cartpole module's "
+    "Delta (scale 0.7, seed 11); K_conv and K_opt never fall (paper: 8 and 0).",
 ]

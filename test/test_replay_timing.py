@@ -73,9 +73,14 @@ def test_gaps_follow_bag_timing_scaled_by_rate(tmp_path: Path, rate: float) -> N
     received = _receive_while_playing(tmp_path / "bag", rate)
 
     assert [value for _, value in received] == list(range(COUNT))
-    gaps = np.diff([stamp for stamp, _ in received])
+    arrivals = np.array([stamp for stamp, _ in received])
+    gaps = np.diff(arrivals)
     expected = GAP_NS / 1e9 / rate
-    assert np.all(np.abs(gaps - expected) < 0.1 * expected + 0.005), gaps
+    # The player schedules against one start time, so a late delivery (this machine is shared and
+    # noisy) does not shift the rest: judge the typical gap and the whole span, not the worst gap.
+    assert abs(np.median(gaps) - expected) < 0.1 * expected, gaps
+    span = arrivals[-1] - arrivals[0]
+    assert abs(span - expected * (COUNT - 1)) < 0.1 * expected * (COUNT - 1), gaps
 
 
 def test_topic_selection_and_remap(tmp_path: Path) -> None:

@@ -1,0 +1,27 @@
+"""State -> command latency (p50/p99/max) and lock-step loop rate: bare relay vs mixer M=2, M=8.
+
+    .venv/bin/python bench/latency.py --rate 500 --seconds 20 --json build/latency.json
+
+The same as `improper-ros bench latency`; see improper_ros/experiments/latency_bench.py for the method.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+# run as a plain script from a checkout: make the package importable without installing it
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from improper_ros.experiments.latency_bench import add_arguments, main_from_args  # noqa: E402
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    add_arguments(parser)
+    return main_from_args(parser.parse_args())
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,267 @@
+"""State -> command latency and lock-step loop rate: bare relay vs the mixer with M=2 and M=8.
+
+Each graph runs as real processes on its own ROS domain: M queue controllers
+(serve:0, one Int32 answer per state) and either `relay_node` (forwards
+controller 0) or the mixer (samples among the M, forwards the chosen
+answer). This process is the environment: it publishes a stamped JointState,
+waits for `command`, and publishes a reward for the step, as a lock-step
+simulator does.
+
+Two phases per graph:
+- paced: one state every 1/rate s; the round trip state -> command of each
+  gives p50/p99/max (a reply later than the period counts as missed);
+- flat out: the next state goes out as soon as the command arrives; completed
+  round trips per second are the maximum lock-step loop rate.
+
+`add_latency_parser(bench_subparsers)` adds `improper-ros bench latency`;
+bench/latency.py is the same as a script. bench/soak.py reuses the graph and
+the driver for the long 1 kHz run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import rclpy
+from rclpy.context import Context
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64, Int32
+
+from improper_ros.experiments.ros_processes import NodeProcess, stop_all
+
+QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+REPO_ROOT = Path(__file__).resolve().parents[2]
+DOMAIN_BASE = 140  # 140-159 are this bench's (and the soak's) domains
+READY_TIMEOUT = 30.0  # seconds for discovery and the first answered state on a loaded machine
+
+
+@dataclass
+class Graph:
+    """Processes of one configuration under test; `target` is the process whose RSS the soak watches."""
+
+    label: str
+    processes: list[NodeProcess]
+    target: NodeProcess
+
+
+def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> Graph:
+    """kind "relay" (controller 0 relayed) or "mixer" (NAC over all controllers)."""
+    # children must import this checkout, not whatever copy is installed in the venv
+    os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])
+    names = [f"c{i}" for i in range(controllers)]
+    processes = [
+        NodeProcess(
+            "queue_controller_node",
+            ["-r", f"__node:=controller_{name}", "-p", f"name:={name}", "-p", "policy:=serve:0"],
+            domain_id,
+            log_dir / f"controller_{name}.log",
+        )
+        for name in names
+    ]
+    if kind == "relay":
+        target = NodeProcess("relay_node", ["-p", f"controller:={names[0]}"], domain_id, log_dir / "relay.log")
+    else:
+        target = NodeProcess(
+            "mixer_node",
+            ["-p", f"controllers:=[{','.join(names)}]", "-p", "algorithm:=nac"],
+            domain_id,
+            log_dir / "mixer.log",
+        )
+    return Graph(f"{kind}_m{controllers}" if kind == "mixer" else kind, [*processes, target], target)
+
+
+@dataclass
+class Driver:
+    """The environment side: publish a state, wait for its command, publish its reward."""
+
+    domain_id: int
+    context: Context = field(init=False)
+    node: Node = field(init=False)
+    executor: SingleThreadedExecutor = field(init=False)
+    answered: int = 0
+
+    def __post_init__(self) -> None:
+        self.context = Context()
+        rclpy.init(context=self.context, domain_id=self.domain_id)
+        self.node = Node("latency_driver", context=self.context)
+        self.state_pub = self.node.create_publisher(JointState, "state", QOS)
+        self.reward_pub = self.node.create_publisher(Float64, "reward", QOS)
+        self.node.create_subscription(Int32, "command", self._on_command, QOS)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.state = JointState(position=[3.0, 2.0])
+
+    def _on_command(self, msg: Int32) -> None:
+        self.answered += 1
+
+    def round_trip(self, timeout: float) -> float | None:
+        """Seconds from publishing a new state to its command, None if none came within timeout."""
+        expected = self.answered + 1
+        sent = time.perf_counter()
+        # a fresh stamp per state: controllers and the mixer treat a repeated stamp as a re-send
+        stamp_ns = time.time_ns()
+        self.state.header.stamp.sec, self.state.header.stamp.nanosec = divmod(stamp_ns, 1_000_000_000)
+        self.state_pub.publish(self.state)
+        deadline = sent + timeout
+        while self.answered < expected:
+            remaining = deadline - time.perf_counter()
+            if remaining <= 0:
+                return None
+            self.executor.spin_once(timeout_sec=remaining)
+        elapsed = time.perf_counter() - sent
+        self.reward_pub.publish(Float64(data=-1.0))
+        return elapsed
+
+    def wait_ready(self, timeout: float = READY_TIMEOUT) -> None:
+        """Until five states in a row are answered: discovery done, every process up."""
+        deadline = time.monotonic() + timeout
+        in_a_row = 0
+        while in_a_row < 5:
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"no answers on domain {self.domain_id} within {timeout:.0f} s")
+            in_a_row = in_a_row + 1 if self.round_trip(0.5) is not None else 0
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+@contextmanager
+def running(kind: str, controllers: int, domain_id: int, log_dir: Path) -> Iterator[tuple[Graph, Driver]]:
+    graph = start_graph(kind, controllers, domain_id, log_dir)
+    driver = Driver(domain_id)
+    try:
+        driver.wait_ready()
+        yield graph, driver
+    finally:
+        driver.close()
+        stop_all(graph.processes)
+
+
+def paced(driver: Driver, rate: float, seconds: float) -> tuple[list[float], int]:
+    """Round trips at `rate` states/s; a state unanswered within one period is missed (not retried)."""
+    period = 1.0 / rate
+    latencies: list[float] = []
+    missed = 0
+    start = time.perf_counter()
+    for k in range(int(rate * seconds)):
+        slot = start + k * period
+        pause = slot - time.perf_counter()
+        if pause > 0:
+            time.sleep(pause)
+        latency = driver.round_trip(period)
+        if latency is None:
+            missed += 1
+        else:
+            latencies.append(latency)
+    return latencies, missed
+
+
+def flat_out(driver: Driver, seconds: float) -> float:
+    """Completed lock-step round trips per second, the next state sent as soon as a command arrives."""
+    completed = 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < seconds:
+        if driver.round_trip(1.0) is not None:
+            completed += 1
+    return completed / (time.perf_counter() - start)
+
+
+def measure(
+    kind: str, controllers: int, domain_id: int, rate: float, seconds: float, loop_seconds: float, log_dir: Path
+) -> dict[str, float]:
+    with running(kind, controllers, domain_id, log_dir) as (_, driver):
+        paced(driver, rate, min(1.0, seconds))  # warm-up: caches, DDS buffers, the learner's first batches
+        latencies, missed = paced(driver, rate, seconds)
+        loop_hz = flat_out(driver, loop_seconds)
+    us = np.asarray(latencies) * 1e6 if latencies else np.asarray([np.nan])
+    return {
+        "p50_us": float(np.percentile(us, 50)),
+        "p99_us": float(np.percentile(us, 99)),
+        "max_us": float(us.max()),
+        "max_loop_hz": float(loop_hz),
+        "states": len(latencies) + missed,
+        "missed": missed,
+    }
+
+
+CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8))
+TARGETS = {"p50_us": 1.15, "p99_us": 1.3}  # mixer/relay ceilings; loop rate floor below
+LOOP_TARGET = 0.85
+RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz")
+
+
+def run_latency(rate: float, seconds: float, loop_seconds: float, log_dir: Path) -> dict[str, dict[str, float]]:
+    log_dir.mkdir(parents=True, exist_ok=True)
+    results: dict[str, dict] = {}
+    for i, (label, kind, m) in enumerate(CONFIGS):
+        (log_dir / label).mkdir(exist_ok=True)
+        results[label] = measure(kind, m, DOMAIN_BASE + i, rate, seconds, loop_seconds, log_dir / label)
+    relay = results["relay"]
+    results["ratios"] = {
+        f"{label}/relay": {key: results[label][key] / relay[key] for key in RATIO_KEYS} for label, _, _ in CONFIGS[1:]
+    }
+    results["settings"] = {"rate_hz": rate, "seconds": seconds, "loop_seconds": loop_seconds, "cpus": os.cpu_count()}
+    return results
+
+
+def print_table(results: dict) -> None:
+    print(f"{'graph':10} {'p50 us':>9} {'p99 us':>9} {'max us':>9} {'loop Hz':>9} {'missed':>8}")
+    for label, _, _ in CONFIGS:
+        r = results[label]
+        print(
+            f"{label:10} {r['p50_us']:9.0f} {r['p99_us']:9.0f} {r['max_us']:9.0f} {r['max_loop_hz']:9.0f} "
+            f"{r['missed']:>4}/{r['states']}"
+        )
+    for name, ratio in results["ratios"].items():
+        verdicts = [
+            f"{k} {ratio[k]:.2f}x ({'met' if ratio[k] <= limit else 'NOT met'} <= {limit})"
+            for k, limit in TARGETS.items()
+        ]
+        loop = ratio["max_loop_hz"]
+        verdicts.append(f"loop {loop:.2f}x ({'met' if loop >= LOOP_TARGET else 'NOT met'} >= {LOOP_TARGET})")
+        print(f"{name}: " + ", ".join(verdicts))
+
+
+def add_latency_parser(bench_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """`latency` under `improper-ros bench`; sets func like every other subcommand."""
+    parser = bench_subparsers.add_parser("latency", help="state->command latency and loop rate: relay vs mixer")
+    add_arguments(parser)
+    parser.set_defaults(func=main_from_args)
+    return parser
+
+
+# bench_cli.py looks for `register`, the name every other subcommand module uses
+register = add_latency_parser
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--rate", type=float, default=500.0, help="paced phase: states per second")
+    parser.add_argument("--seconds", type=float, default=20.0, help="paced phase length per graph")
+    parser.add_argument("--loop-seconds", type=float, default=5.0, help="flat-out phase length per graph")
+    parser.add_argument("--json", type=Path, default=None, help="write the results here")
+    parser.add_argument("--logs", type=Path, default=None, help="node logs (default: a temporary directory)")
+
+
+def main_from_args(args: argparse.Namespace) -> int:
+    log_dir = args.logs or Path(tempfile.mkdtemp(prefix="improper_ros_latency_"))
+    results = run_latency(args.rate, args.seconds, args.loop_seconds, log_dir)
+    print_table(results)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(results, indent=1))
+        print(f"wrote {args.json}")
+    return 0

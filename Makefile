@@ -33,7 +33,7 @@ bench: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 
 paper: setup
-	$(PY) -m improper_ros.experiments.paper_cli --out build/paper --quick
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros experiment paper --out build/paper --quick
 
 clean:
 	rm -rf build *.egg-info

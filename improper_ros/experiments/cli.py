@@ -32,11 +32,11 @@ def register(subparsers: Any) -> None:
     queue.add_argument("--json", type=Path, default=None, help="write the runs as JSON here")
     queue.add_argument("--plot", type=Path, default=None, help="write a probabilities PNG here")
     queue.set_defaults(func=run_queue_command)
-    try:
-        from improper_ros.experiments.cartpole_cli import register as register_cartpole
-    except ImportError:
-        return
+    from improper_ros.experiments.cartpole_cli import register as register_cartpole
+    from improper_ros.experiments.paper_cli import register as register_paper
+
     register_cartpole(experiments)
+    register_paper(experiments)
 
 
 def run_queue_command(args: argparse.Namespace) -> int:

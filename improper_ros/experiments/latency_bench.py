@@ -9,7 +9,8 @@ simulator does.
 
 Two phases per graph:
 - paced: one state every 1/rate s; the round trip state -> command of each
-  gives p50/p99/max (a reply later than the period counts as missed);
+  gives p50/p99/max; `missed` counts states answered later than the period
+  (the slots skipped while waiting are not sent, and not counted);
 - flat out: the next state goes out as soon as the command arrives; completed
   round trips per second are the maximum lock-step loop rate.
 
@@ -22,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import tempfile
 import time
@@ -151,23 +153,30 @@ def running(kind: str, controllers: int, domain_id: int, log_dir: Path) -> Itera
         stop_all(graph.processes)
 
 
-def paced(driver: Driver, rate: float, seconds: float) -> tuple[list[float], int]:
-    """Round trips at `rate` states/s; a state unanswered within one period is missed (not retried)."""
+def paced(driver: Driver, rate: float, seconds: float) -> tuple[list[float], int, int]:
+    """Round trips at `rate` states/s -> (latencies, missed, states sent); one slower than the period is missed.
+
+    Each state's command is awaited (up to 1 s) even when late, so the
+    percentiles include slow answers and a late answer cannot be credited to
+    the next state; slots that passed while waiting are skipped, not sent.
+    """
     period = 1.0 / rate
     latencies: list[float] = []
-    missed = 0
+    missed = sent = 0
     start = time.perf_counter()
-    for k in range(int(rate * seconds)):
-        slot = start + k * period
-        pause = slot - time.perf_counter()
+    slot = 0
+    while slot < int(rate * seconds):
+        pause = start + slot * period - time.perf_counter()
         if pause > 0:
             time.sleep(pause)
-        latency = driver.round_trip(period)
-        if latency is None:
-            missed += 1
-        else:
+        latency = driver.round_trip(1.0)
+        sent += 1
+        if latency is not None:
             latencies.append(latency)
-    return latencies, missed
+        if latency is None or latency > period:
+            missed += 1
+        slot = max(slot + 1, math.ceil((time.perf_counter() - start) / period))
+    return latencies, missed, sent
 
 
 def flat_out(driver: Driver, seconds: float) -> float:
@@ -185,7 +194,7 @@ def measure(
 ) -> dict[str, float]:
     with running(kind, controllers, domain_id, log_dir) as (_, driver):
         paced(driver, rate, min(1.0, seconds))  # warm-up: caches, DDS buffers, the learner's first batches
-        latencies, missed = paced(driver, rate, seconds)
+        latencies, missed, sent = paced(driver, rate, seconds)
         loop_hz = flat_out(driver, loop_seconds)
     us = np.asarray(latencies) * 1e6 if latencies else np.asarray([np.nan])
     return {
@@ -193,7 +202,7 @@ def measure(
         "p99_us": float(np.percentile(us, 99)),
         "max_us": float(us.max()),
         "max_loop_hz": float(loop_hz),
-        "states": len(latencies) + missed,
+        "states": sent,
         "missed": missed,
     }
 

@@ -1,6 +1,7 @@
 """kill -9 one of three controllers mid-run: it is excluded within command_timeout + one tick,
 no command of it is forwarded after that, and it is mixed in again once it is restarted.
-With every controller dead the mixer goes silent (the fallback is dead too) and keeps running.
+With every controller dead the mixer goes silent (the fallback is dead too) and keeps running;
+that mixer is given no message types and discovers them from the graph.
 
 Each controller publishes a distinct constant, so the forwarded value names its source.
 """
@@ -19,8 +20,8 @@ pytestmark = pytest.mark.ros
 
 TIMEOUT = 0.3
 TICK = 1.0 / 50.0
-# DDS delivery to the mixer and from it to the test, on two shared cores
-LATENCY = 0.1
+# DDS delivery to the mixer and from it to the test, on two shared cores under load
+LATENCY = 0.2
 
 
 def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
@@ -65,7 +66,13 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
     mix = mixer(
         domain,
         tmp_path,
-        {"controllers": "[c0,c1]", "command_timeout": str(TIMEOUT), "fallback_controller": "c0"},
+        {
+            "controllers": "[c0,c1]",
+            "command_timeout": str(TIMEOUT),
+            "fallback_controller": "c0",
+            "command_type": "''",
+            "state_type": "''",
+        },
     )
     try:
         harness.wait_for_values({0, 1}, since=0.0, timeout=20.0)

@@ -5,10 +5,11 @@ quadratic features is inf; the learner's divergence guards (critic reset,
 actor step skipped) must keep theta, w and pi finite whatever arrives.
 
 The paper variant has no trust region, so a reward near the float maximum
-gives a finite theta step whose shift by max(theta) overflows to -inf after
-the finiteness guard (reported; see the xfail below). Its fuzz therefore stays
-below 1e150, where that cannot happen within a stream; the robust variant
-(the package default) is fuzzed up to the float maximum.
+gives a finite theta step whose shift by max(theta) used to overflow to -inf
+after the finiteness guard; the guard now checks after the shift, and the
+float-maximum case below is its regression test. The stream fuzz of the
+paper variant stays below 1e150; the robust variant (the package default) is
+fuzzed up to the float maximum.
 """
 
 from __future__ import annotations
@@ -16,7 +17,6 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
-import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -78,11 +78,6 @@ def test_paper_variant_stays_finite_below_1e150(algorithm: str, features: str, s
     run_and_check(algorithm, "paper", features, stream)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reported bug: ACIL._actor_step checks theta + step for finiteness before shifting by max(theta); "
-    "the shift overflows to -inf (paper variant, no trust region), pi collapses to one controller for good",
-)
 def test_paper_variant_survives_a_reward_at_the_float_maximum() -> None:
     zero = np.zeros(STATE_DIM)
     stream = [(zero, c, r, zero, None, False) for c, r in [(0, 0.0)] * 4 + [(0, MAX), (1, 0.0), (1, 0.0)]]

@@ -233,8 +233,10 @@ class ACIL:
             if size > self._MAX_STEP:
                 gradient *= self._MAX_STEP / size
         theta = self.theta + gradient
+        theta = theta - theta.max()  # softmax is shift-invariant; keep numbers small
+        # checked after the shift: the subtraction itself can overflow to -inf
         if np.all(np.isfinite(theta)):
-            self.theta = theta - theta.max()  # softmax is shift-invariant; keep numbers small
+            self.theta = theta
             self._probs = softmax(self.theta)
             self.actor_updates += 1
         self._rows.clear()

@@ -124,7 +124,12 @@ def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
         if len(limits) == 2:
             low, high = limits
             if isinstance(value, int):
-                _set(msg, path, int(min(max(value, math.ceil(low)), math.floor(high))))
+                # the integers inside [low, high]; an infinite bound (not validated at start-up) bounds nothing
+                if math.isfinite(low):
+                    value = max(value, math.ceil(low))
+                if math.isfinite(high):
+                    value = min(value, math.floor(high))
+                _set(msg, path, int(value))
             elif isinstance(value, float):
                 _set(msg, path, float(min(max(value, low), high)))
             else:

@@ -73,6 +73,12 @@ class MixerNode(Node):
     def __init__(self) -> None:
         super().__init__("mixer")
         declare_mixer_parameters(self)
+        try:
+            # start-up values (YAML, -p) get the same checks as run-time changes
+            current = self._current_parameters()
+            validate_changes(current, current)
+        except ValueError as error:
+            raise ValueError(f"invalid mixer parameters: {error}") from None
         self.controllers: list[str] = list(self._p("controllers"))
         self.state_size = int(self._p("state_size"))
         self.lockstep = self._p("tick") == "state"

@@ -24,7 +24,7 @@ import rclpy
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64, Int32
+from std_msgs.msg import Float64
 
 from improper_ros.nodes.mixer_node import MixerNode
 
@@ -111,16 +111,8 @@ def test_malformed_messages_never_raise_out_of_callbacks_nor_change_learning() -
         run()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="reported bug: command_limits given at start-up (--ros-args -p / YAML) skip validate_changes; "
-    "with [-.inf, 1.0] and Int32 commands check_command's math.ceil(-inf) raises OverflowError out of the callback",
-)
-def test_non_finite_command_limits_at_start_up_never_raise_out_of_the_command_callback() -> None:
-    with ros(["-p", "command_limits:=[-.inf, 1.0]"]):
-        node = MixerNode()
-        try:
-            command_callback = callbacks(node)["controllers/serve0/command"]
-            command_callback(Int32(data=0))
-        finally:
-            node.destroy_node()
+@pytest.mark.parametrize("limits", ["[-.inf, 1.0]", "[.nan, .nan]", "[2.0, 1.0]"])
+def test_bad_command_limits_at_start_up_are_refused_with_a_reason(limits: str) -> None:
+    """Once a start-up value skipped validation and math.ceil(-inf) raised out of the command callback."""
+    with ros(["-p", f"command_limits:={limits}"]), pytest.raises(ValueError, match="command_limits"):
+        MixerNode()

@@ -29,7 +29,7 @@ STEPS = 150
 @pytest.fixture
 def domain_env() -> dict[str, str]:
     env = dict(os.environ)
-    env["ROS_DOMAIN_ID"] = str(os.getpid() % 20 + 80)
+    env["ROS_DOMAIN_ID"] = str(os.getpid() % 20 + 160)
     env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(REPO), env.get("PYTHONPATH")]))
     return env
 

@@ -9,9 +9,17 @@ applied force as effort of 'x'). After a done step the episode is reset and
 `state` carries s_0 of the next episode. `~/reset` (std_srvs/Trigger) starts a
 new episode at once.
 
-Until the first command arrives, the initial state is republished every
-`kick_period` seconds once someone listens and someone commands, so the loop
-starts whatever the start-up order of the nodes.
+Stamps: the state after step k is stamped (k + 1) dt (a zero stamp reads as
+"no stamp" downstream) plus 1 ns per re-send of it. The first state goes out
+once `min_subscribers` nodes listen to `state` and someone publishes
+`command`; a state that no command answered within `kick_period` seconds is
+re-sent with a new stamp, so every listener answers it once (controllers
+ignore a repeated stamp, and the mixer pairs their answers by counting).
+Keep `kick_period` above the mixer's command_timeout.
+
+`stop_after` > 0 ends the run after that many steps: the last step's reward,
+done and state are still published (so its transition is learned), later
+commands are ignored, and with `exit_when_done` the process exits.
 """
 
 from __future__ import annotations
@@ -23,7 +31,7 @@ import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -74,7 +82,19 @@ class CartpoleSimNode(Node):
             integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)],
         )
         self._declare("gui", False, "open the pybullet GUI")
-        self._declare("kick_period", 0.5, "republish s_0 this often until the first command", _float_range(0.01, 60.0))
+        self._declare(
+            "kick_period", 2.0, "re-send an unanswered state, with a new stamp, after this long (s)",
+            _float_range(0.01, 60.0),
+        )
+        self._declare(
+            "min_subscribers", 1, "state subscribers to wait for before the first state",
+            integer_range=[IntegerRange(from_value=0, to_value=1000, step=1)],
+        )
+        self._declare(
+            "stop_after", 0, "stop after this many steps in total; 0 runs forever",
+            integer_range=[IntegerRange(from_value=0, to_value=10**12, step=1)],
+        )
+        self._declare("exit_when_done", True, "exit the process once stop_after steps are done")
 
         p = self._value
         force_limit = p("force_limit")
@@ -98,7 +118,11 @@ class CartpoleSimNode(Node):
         self.env = CartpoleEnv(config, q=np.diag(q_diag), r=p("r"), seed=p("seed"))
         self.total_steps = 0
         self.episodes = 0
-        self.commanded = False
+        self.started = False
+        self.finished = False
+        self.final_published = False
+        self.resends = 0
+        self.stop_after = int(p("stop_after"))
 
         self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE)
         self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
@@ -106,9 +130,11 @@ class CartpoleSimNode(Node):
         self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
         self.create_subscription(Float64, "command", self._on_command, RELIABLE)
         self.create_service(Trigger, "~/reset", self._on_reset)
-        self.kick_timer = self.create_timer(p("kick_period"), self._kick)
         self.state = self.env.reset()
         self.last_force = 0.0
+        self.kick_period = float(p("kick_period"))
+        self.last_publish = self.get_clock().now()
+        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick)
 
     def _declare(
         self,
@@ -129,7 +155,7 @@ class CartpoleSimNode(Node):
         return self.get_parameter(name).value
 
     def _stamp(self) -> TimeMsg:
-        nanoseconds = round(self.total_steps * self.env.config.dt * 1e9)
+        nanoseconds = round((self.total_steps + 1) * self.env.config.dt * 1e9) + self.resends
         return Time(nanoseconds=nanoseconds).to_msg()
 
     def _publish_state(self) -> None:
@@ -141,17 +167,30 @@ class CartpoleSimNode(Node):
         msg.velocity = [x_dot, theta_dot]
         msg.effort = [self.last_force, 0.0]
         self.state_pub.publish(msg)
+        self.last_publish = self.get_clock().now()
 
     def _kick(self) -> None:
-        if self.commanded:
-            self.kick_timer.cancel()
+        if self.finished:
             return
-        listening = self.state_pub.get_subscription_count() > 0
-        if listening and self.count_publishers(self.resolve_topic_name("command")) > 0:
+        if not self.started:
+            wanted = int(self._value("min_subscribers"))
+            listening = self.state_pub.get_subscription_count()
+            commanders = self.count_publishers(self.resolve_topic_name("command"))
+            if listening >= max(wanted, 1) and commanders > 0:
+                self.started = True
+                self.get_logger().info(f"starting: {listening} state subscribers, {commanders} commanders")
+                self._publish_state()
+            return
+        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
+        if idle > self.kick_period:
+            # a new stamp: to every listener this is a new state, answered once
+            self.resends += 1
+            self.get_logger().warning(f"no command for step {self.total_steps + 1}: re-sending its state")
             self._publish_state()
 
     def _on_command(self, msg: Float64) -> None:
-        self.commanded = True
+        if not self.started or self.finished:
+            return
         force = float(msg.data)
         if not math.isfinite(force):
             self.get_logger().warning(f"ignoring non-finite command {force}")
@@ -159,6 +198,7 @@ class CartpoleSimNode(Node):
         self.state, reward, fell, truncated = self.env.step(force)
         self.last_force = force
         self.total_steps += 1
+        self.resends = 0
         done = fell or truncated
         if done:
             self.episodes += 1
@@ -168,11 +208,24 @@ class CartpoleSimNode(Node):
         self.clock_pub.publish(Clock(clock=self._stamp()))
         self.reward_pub.publish(Float64(data=reward))
         self.done_pub.publish(Bool(data=done))
+        if self.stop_after and self.total_steps >= self.stop_after:
+            self.finished = True
+            self.get_logger().info(f"finished {self.total_steps} steps, {self.episodes} episodes ended")
+            # the last state a little later, so its listeners surely have the last reward and done
+            # first: whatever they log when it arrives then covers every step
+            self._final_timer = self.create_timer(0.2, self._publish_final_state)
+            return
         self._publish_state()
+
+    def _publish_final_state(self) -> None:
+        self._final_timer.cancel()
+        self._publish_state()
+        self.final_published = True
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.state = self.env.reset()
         self.episodes += 1
+        self.resends += 1  # a new state for the same step count: a new stamp
         self._publish_state()
         response.success = True
         response.message = f"episode {self.episodes} started"
@@ -188,7 +241,16 @@ def main(args: list[str] | None = None) -> None:
     node = None
     try:
         node = CartpoleSimNode()
-        rclpy.spin(node)
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        finished_at = None
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
+            if node.final_published and node.get_parameter("exit_when_done").value:
+                # linger so the last step's messages reach every subscriber
+                finished_at = finished_at or node.get_clock().now()
+                if (node.get_clock().now() - finished_at).nanoseconds > 0.5e9:
+                    break
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:

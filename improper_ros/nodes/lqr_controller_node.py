@@ -2,7 +2,10 @@
 
 Subscribes `state` (sensor_msgs/JointState with joints 'x' and 'theta') and
 publishes one `controllers/<controller_name>/command` (std_msgs/Float64) per
-state. The gain K is the `gain` parameter when it has 4 entries; otherwise it
+state. A state re-sent with the stamp of the previous one is not answered
+again (the mixer numbers each controller's answers by state, so a second
+answer would shift them all by one); unstamped states are always answered.
+The gain K is the `gain` parameter when it has 4 entries; otherwise it
 is designed by DARE on the linearised model of the `cart_mass`, `pole_mass`,
 `pole_half_length`, `pole_inertia`, `gravity`, `dt` parameters with cost
 `q_diag`, `r`, and perturbed as K_opt + perturbation_sign * Delta,
@@ -88,6 +91,8 @@ class LqrControllerNode(Node):
         name = self.get_parameter("controller_name").value
         self.command_pub = self.create_publisher(Float64, f"controllers/{name}/command", RELIABLE)
         self.create_subscription(JointState, "state", self._on_state, RELIABLE)
+        self.last_stamp: tuple[int, int] | None = None
+        self.answered = 0
         self.get_logger().info(f"K = {np.array2string(self.controller.gain, precision=4)}")
 
     def _declare(
@@ -150,6 +155,10 @@ class LqrControllerNode(Node):
         return SetParametersResult(successful=True)
 
     def _on_state(self, msg: JointState) -> None:
+        stamp = (msg.header.stamp.sec, msg.header.stamp.nanosec)
+        if stamp == self.last_stamp and stamp != (0, 0):
+            return
+        self.last_stamp = stamp
         try:
             x, theta = msg.name.index("x"), msg.name.index("theta")
             state = np.array([msg.position[x], msg.velocity[x], msg.position[theta], msg.velocity[theta]])
@@ -159,6 +168,7 @@ class LqrControllerNode(Node):
         if not np.all(np.isfinite(state)):
             return
         self.command_pub.publish(Float64(data=self.controller(state)))
+        self.answered += 1
 
 
 def main(args: list[str] | None = None) -> None:

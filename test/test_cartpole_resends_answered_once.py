@@ -1,0 +1,89 @@
+"""cartpole_sim re-sends an unanswered state with a new stamp (+1 ns each), and
+lqr_controller answers every stamp once: a repeated stamp gets no second answer.
+
+The mixer numbers each controller's answers by state, so one extra answer
+would shift every later one by a step.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy")
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from sensor_msgs.msg import JointState  # noqa: E402
+from std_msgs.msg import Float64  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+REPO = Path(__file__).resolve().parents[1]
+KICK = 0.3
+
+
+def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
+    domain = str(os.getpid() % 20 + 160)
+    env = {**os.environ, "ROS_DOMAIN_ID": domain,
+           "PYTHONPATH": os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")]))}
+    commands = [
+        [sys.executable, "-m", "improper_ros.nodes.cartpole_sim_node", "--ros-args",
+         "-p", f"kick_period:={KICK}", "-p", "min_subscribers:=2"],
+        [sys.executable, "-m", "improper_ros.nodes.lqr_controller_node", "--ros-args",
+         "-p", "controller_name:=k"],
+    ]
+    processes = [subprocess.Popen(c, env=env, cwd=REPO) for c in commands]
+    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
+    context = rclpy.Context()
+    rclpy.init(context=context)
+    try:
+        node = rclpy.create_node("listener", context=context)
+        qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+        node.create_publisher(Float64, "command", qos)  # the sim starts once someone could command
+        repeat_pub = node.create_publisher(JointState, "state", qos)
+        states: list[JointState] = []
+        answers: list[float] = []
+        node.create_subscription(JointState, "state", states.append, qos)
+        node.create_subscription(Float64, "controllers/k/command", lambda m: answers.append(m.data), qos)
+        executor = rclpy.executors.SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        deadline = time.monotonic() + 30.0
+        while len(states) < 4 and time.monotonic() < deadline:
+            assert all(p.poll() is None for p in processes), "a node process died"
+            executor.spin_once(timeout_sec=0.05)
+        assert len(states) >= 4, f"only {len(states)} states in 30 s"
+        # nobody commanded: the same s_0 each time, stamp dt + k ns for the k-th re-send
+        stamps = [s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states[:4]]
+        assert stamps[0] == 20_000_000
+        assert [b - a for a, b in zip(stamps, stamps[1:], strict=False)] == [1, 1, 1]
+        assert all(list(s.position) == list(states[0].position) for s in states[:4])
+        # a state with the newest stamp again is not answered a second time
+        seen = len(states)
+        end = time.monotonic() + 0.5
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.05)
+        repeat_pub.publish(states[-1])
+        end = time.monotonic() + 1.0
+        while time.monotonic() < end:
+            executor.spin_once(timeout_sec=0.02)
+        stamped = {s.header.stamp.sec * 10**9 + s.header.stamp.nanosec for s in states}
+        assert len(states) >= seen + 1  # our own repeat came back to us too
+        assert len(stamped) < len(states)
+        # one answer per stamp (the newest re-send's answer may still be on its way), never two
+        assert len(stamped) - 1 <= len(answers) <= len(stamped), (len(answers), len(stamped), len(states))
+        executor.shutdown()
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=context)
+        for process in processes:
+            process.terminate()
+        for process in processes:
+            try:
+                process.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()

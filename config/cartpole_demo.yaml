@@ -3,6 +3,9 @@
 # seeded relative Delta, scale 0.7, seed 11) that a mixer learns to mix.
 # Start the controllers with a node-name remap, e.g.
 #   ros2 run improper_ros lqr_controller --ros-args -r __node:=k1 --params-file config/cartpole_demo.yaml
+# `improper-ros demo cartpole` loads this file for every node and overrides the
+# run's settings on top (stop_after, seed, the episode cap, and the gains of k1/k2
+# as explicit `gain` values designed from the URDF, bit-identical to the table's).
 cartpole_sim:
   ros__parameters:
     urdf: gym              # l = 0.5 m; 'paper' bundles the l = 1 m pole of the paper's table
@@ -16,6 +19,8 @@ cartpole_sim:
     q_diag: [1.0, 1.0, 10.0, 1.0]
     r: 0.1
     seed: 0
+    min_subscribers: 4     # mixer, k1, k2 and the demo's recorder hear s_0
+    kick_period: 2.0       # re-send an unanswered state (new stamp) after this; above mixer.command_timeout
 
 k1:
   ros__parameters:
@@ -38,3 +43,16 @@ k_opt:
     controller_name: k_opt
     pole_inertia: 0.0083541667
     perturbation_scale: 0.0
+
+mixer:
+  ros__parameters:
+    controllers: [k1, k2]
+    command_type: std_msgs/msg/Float64
+    state_type: sensor_msgs/msg/JointState
+    tick: state
+    algorithm: spge        # SPGEConfig.fast() (variant: paper for the paper's settings)
+    theta_init: [2.1972245773362196, 0.0]   # log 9: pi(K1) = 0.9, as in the table
+    done_topic: done       # the sim's episode-end flags close SPGE's rollouts
+    command_timeout: 0.5
+    seed: 0
+    checkpoint_period: 1000

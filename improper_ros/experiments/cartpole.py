@@ -23,7 +23,7 @@ import numpy as np
 from tqdm import tqdm
 
 from improper_ros.core.learner import Learner
-from improper_ros.core.mixture import sample
+from improper_ros.core.mixture import restricted_probabilities, sample
 from improper_ros.core.spge import SPGE, SPGEConfig
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
 from improper_ros.policies.lqr import (
@@ -155,11 +155,60 @@ def learn_mixture(
     }
 
 
+def learn_continuing(
+    env: CartpoleEnv,
+    gains: list[np.ndarray],
+    learner: Learner,
+    steps: int,
+    seed: int = 0,
+    progress: bool = True,
+) -> dict[str, Any]:
+    """The in-process twin of `improper-ros demo cartpole`: what its ROS graph computes.
+
+    env must be fresh from CartpoleEnv(..., seed=sim_seed), as cartpole_sim
+    builds it; its first reset() is the sim's s_0. Per step, as the mixer does
+    per state: pi from the learner renormalised over the (all fresh)
+    controllers, one default_rng(seed).random() draw through mixture.sample,
+    u = -K x of the chosen controller (lqr_controller), one env step, and the
+    transition with done = fell or truncated (the sim's `done` flag) for the
+    learner. Nothing is reset for the learner: after a done step the sim starts
+    the next episode itself and SPGE's next rollout starts wherever the last
+    stopped (a continuing learner). This assumes the mixer has step t's reward
+    and done before it samples for state t+1, which is what cartpole_sim
+    publishes first.
+
+    Returns the per-step selections, done flags and theta after each step
+    (theta of learners that have one), and the final probabilities.
+    """
+    rng = np.random.default_rng(seed)
+    available = np.ones(len(gains), dtype=bool)
+    selected = np.zeros(steps, dtype=np.int64)
+    dones = np.zeros(steps, dtype=bool)
+    thetas = np.zeros((steps, len(gains)))
+    state = env.reset()
+    for t in tqdm(range(steps), desc="twin", disable=not progress, leave=False):
+        probabilities = restricted_probabilities(learner.probabilities(), available)
+        controller = sample(probabilities, rng.random())
+        next_state, reward, fell, truncated = env.step(-float(gains[controller] @ state))
+        done = fell or truncated
+        learner.observe(state, controller, reward, next_state, probabilities, done=done)
+        selected[t], dones[t] = controller, done
+        thetas[t] = getattr(learner, "theta", np.log(np.maximum(learner.probabilities(), 1e-12)))
+        state = env.reset() if done else next_state
+    return {
+        "steps": steps,
+        "selected": selected,
+        "dones": dones,
+        "thetas": thetas,
+        "probabilities": learned_probabilities(learner).tolist(),
+    }
+
+
 def _env(config: CartpoleExperimentConfig) -> CartpoleEnv:
     return CartpoleEnv(CartpoleConfig(urdf=config.urdf, max_steps=config.max_steps))
 
 
-def _theta_for(probability: float) -> list[float]:
+def theta_for(probability: float) -> list[float]:
     """theta with softmax(theta)[0] = probability over two controllers."""
     return [math.log(probability / (1.0 - probability)), 0.0]
 
@@ -170,7 +219,7 @@ def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[s
     with _env(config) as env:
         gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
         pair = [gains["K1"], gains["K2"]]
-        learner = make_learner(config.learner, _theta_for(config.initial_probability), config.seed)
+        learner = make_learner(config.learner, theta_for(config.initial_probability), config.seed)
         learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
         learned = np.array(learning.pop("probabilities"))
 
@@ -208,7 +257,7 @@ def run_corner(config: CartpoleExperimentConfig, progress: bool = True) -> dict[
     with _env(config) as env:
         gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
         pair = [gains["K_opt"], gains["K1"]]
-        learner = make_learner(config.learner, _theta_for(0.2), config.seed)
+        learner = make_learner(config.learner, theta_for(0.2), config.seed)
         learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
     probabilities = learning.pop("probabilities")
     return {

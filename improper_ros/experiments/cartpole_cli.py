@@ -88,3 +88,73 @@ def run(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(output, indent=2) + "\n")
     return 0
+
+
+def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:
+    """Add `cartpole` to `improper-ros demo` (demo_cli calls this when it exists)."""
+    from improper_ros.experiments.cartpole_demo import CartpoleDemoConfig
+
+    defaults = CartpoleDemoConfig()
+    parser = demo_subparsers.add_parser(
+        "cartpole",
+        help="cartpole_sim, lqr_controllers K_opt +/- Delta and the SPGE mixer as ROS processes",
+        description=(
+            "Run cartpole_sim, two lqr_controllers (K1 = K_opt + Delta, K2 = K_opt - Delta, the "
+            "table's Delta) and the mixer learning online with SPGE from pi(K1) = 0.9, record a bag, "
+            "write runs/<timestamp>/report.md with plots, and compare the learned mixture with the "
+            "in-process twin of the same graph (same seed and settings)."
+        ),
+    )
+    parser.add_argument("--steps", type=int, default=defaults.steps,
+                        help="simulator steps in total (default %(default)s)")
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--episode-steps", type=int, default=defaults.episode_steps,
+                        help="the sim's episode cap; the default is SPGE's rollout length + 1, "
+                             "so rollouts and episodes end together (default %(default)s)")
+    parser.add_argument("--trials", type=int, default=defaults.trials,
+                        help="in-process evaluation trials of the learned mixture; 0 skips (default %(default)s)")
+    parser.add_argument("--runs", type=Path, default=Path("runs"), help="folder for runs/<timestamp>/")
+    parser.add_argument("--domain-id", type=int, default=None,
+                        help="ROS_DOMAIN_ID for the demo's graph (default: derived from the pid, 100-199)")
+    parser.add_argument("--storage", choices=("mcap", "sqlite3"), default=defaults.storage)
+    parser.add_argument("--timeout", type=float, default=None, help="give up after this many seconds")
+    parser.add_argument("--executor", choices=("single", "events"), default=defaults.executor,
+                        help="the mixer's rclpy executor (default %(default)s)")
+    parser.add_argument("--json", action="store_true", help="print the summary as JSON")
+    parser.set_defaults(func=run_demo)
+
+
+def run_demo(args: argparse.Namespace) -> int:
+    import os
+
+    from improper_ros.experiments.cartpole_demo import CartpoleDemoConfig, run_cartpole_demo
+
+    config = CartpoleDemoConfig(steps=args.steps, seed=args.seed, episode_steps=args.episode_steps,
+                                trials=args.trials, storage=args.storage, executor=args.executor)
+    try:
+        config.validate()
+    except ValueError as error:
+        print(f"improper-ros demo cartpole: {error}", file=sys.stderr)
+        return 2
+    domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
+    summary = run_cartpole_demo(config, args.runs, domain, timeout=args.timeout)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+        return 130 if summary.get("interrupted") else 0
+    if summary.get("interrupted"):
+        print(f"interrupted; partial report: {summary['run_dir']}/report.md")
+        return 130
+    result = summary["cartpole"]
+    ros, twin = result["ros"]["final_mixture"], result["twin"]["final_mixture"]
+    print(f"run: {summary['run_dir']}  ({result['ros_seconds']:.0f} s through ROS)")
+    print(f"final pi (K1, K2): ROS ({ros[0]:.3f}, {ros[1]:.3f})  in-process twin ({twin[0]:.3f}, {twin[1]:.3f})"
+          f"  max difference {result['max_probability_difference']:.3f}")
+    print(f"episodes: ROS {result['ros']['episodes']} ({result['ros']['falls']} falls), "
+          f"twin {result['twin']['episodes']} ({result['twin']['falls']} falls)")
+    evaluation = result.get("evaluation")
+    if evaluation:
+        row = evaluation["ros"]
+        print(f"learned mixture through ROS, frozen, {row['trials']} trials: {row['mean_steps']:.1f} mean steps "
+              f"upright, {row['falls']} falls (table: <= {evaluation['table_learned_falls_at_most']})")
+    print(f"report: {summary['run_dir']}/report.md")
+    return 0

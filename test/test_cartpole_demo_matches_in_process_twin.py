@@ -1,0 +1,67 @@
+"""`improper-ros demo cartpole` as ROS processes learns what its in-process twin
+learns: same seed and settings, final softmax(theta) within 0.1 (must-show).
+
+A reduced run (DEMO_STEPS simulator steps, several SPGE updates) keeps the
+test near a minute; the full 150,000-step demo is `make demo-cartpole`.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import numpy as np
+import pytest
+
+pytest.importorskip("rclpy")
+
+from improper_ros.experiments.cartpole import learn_mixture, make_learner, theta_for  # noqa: E402
+from improper_ros.experiments.cartpole_demo import (  # noqa: E402
+    CartpoleDemoConfig,
+    design,
+    episode_lengths,
+    run_cartpole_demo,
+    run_twin,
+)
+
+DEMO_STEPS = 16_000
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_ros_demo_ends_within_0_1_of_the_twin(tmp_path) -> None:
+    config = CartpoleDemoConfig(steps=DEMO_STEPS, trials=20)
+    summary = run_cartpole_demo(config, tmp_path / "runs", domain_id=170 + os.getpid() % 10, timeout=150,
+                                progress=False)
+    result = summary["cartpole"]
+    ros, twin = np.array(result["ros"]["final_mixture"]), np.array(result["twin"]["final_mixture"])
+    assert result["ros"]["steps"] == DEMO_STEPS  # one done flag per simulator step, none lost
+    assert np.max(np.abs(ros - twin)) < 0.1, (ros, twin)
+    # learning happened: SPGE moved theta away from pi(K1) = 0.9
+    assert abs(twin[0] - 0.9) > 0.02
+    run = tmp_path / "runs" / "latest"
+    for name in ("report.md", "summary.json", "cartpole.json", "pole_angle.png", "probabilities.png",
+                 "episode_lengths.png", "learned_mixture.png"):
+        assert (run / name).is_file(), name
+    assert json.loads((run / "cartpole.json").read_text())["max_probability_difference"] < 0.1
+    assert "ROS graph vs the in-process twin" in (run / "report.md").read_text()
+
+
+def test_twin_with_the_rollout_cap_is_the_tables_learning() -> None:
+    """With episodes capped at SPGE's rollout length + 1, the continuing protocol of the
+    graph (no resets by the learner) is exactly the table's episodic learning."""
+    config = CartpoleDemoConfig(steps=12_000)
+    gains = design(config)
+    twin = run_twin(config, gains)
+    from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+
+    with CartpoleEnv(CartpoleConfig()) as env:
+        table = learn_mixture(env, [gains["K1"], gains["K2"]], make_learner("spge", theta_for(0.9), 0),
+                              config.steps, 0, progress=False)
+    assert twin["probabilities"] == table["probabilities"]
+    assert len(episode_lengths(twin["dones"])) == table["episodes"] - 1  # the last one is unfinished
+
+
+def test_episode_lengths_from_done_flags() -> None:
+    dones = np.array([0, 0, 1, 0, 1, 1, 0], dtype=bool)
+    assert episode_lengths(dones).tolist() == [3, 2, 1]

@@ -26,6 +26,10 @@ def test_tiny_pipeline_writes_report_summary_and_plots(tmp_path) -> None:
             assert all(a >= b - 1e-12 for a, b in zip(block["c_t"], block["c_t"][1:], strict=False))  # non-increasing
             assert math.isclose(sum(block["final"]), 1.0, abs_tol=1e-6)
         assert result["paper_budget"] > 0
+        for phase in result["phases"]:  # one per rate phase; a ratio only where the default got there
+            assert phase["paper_budget"] > 0 and phase["end"] > phase["start"]
+            assert (phase["speedup"] is None) == (phase["default"]["median_hit"] is None)
+    assert len(summary["cases"]["spge_two_queue_varying"]["phases"]) == 3
     for row in summary["delay_table"]["rows"].values():
         assert 0.0 < row["mean"] < 100.0
     for row in summary["falls_table"]["rows"].values():

@@ -1,10 +1,16 @@
 """`experiment paper`: every case of Sec. 5 and the appendix, both variants, baselines, tables.
 
 For each case: the default variant (package defaults: ACILConfig() or
-SPGEConfig.fast()) over `trials` seeds, then the paper's hyperparameters
-(ACILConfig.paper() or SPGEConfig()) with a step budget of 100x the default's
-median steps to the end state (capped per size), so "did not get there" is a
-lower bound that still says >= 100x when the cap does not bind.
+SPGEConfig.fast()) over `trials` seeds on the case's whole rate schedule, then
+the paper's hyperparameters (ACILConfig.paper() or SPGEConfig()) phase by
+phase: a stationary run per phase (rates between two switches), started at the
+previous phase's pi* (phase 0: the case's start), with a budget of 100x the
+default's median steps to that phase's pi*. So "> budget" proves >= 100x.
+
+Convergence (paper_stats.phase_hit): steps from the phase's start until the
+mixture is within 0.05 of the phase's pi* and stays there for 10 checkpoints,
+before the next switch; a run already inside the band at the phase's start is
+not credited.
 """
 
 from __future__ import annotations
@@ -18,9 +24,9 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from improper_ros.experiments.paper_cases import SIZE_SETTINGS, PaperCase, Size, case_steps, select_cases
+from improper_ros.experiments.paper_cases import SIZE_SETTINGS, PaperCase, Phase, Size, case_steps, select_cases
 from improper_ros.experiments.paper_runner import Trial, run_trial
-from improper_ros.experiments.paper_stats import c_t_summary, median_or_none, steps_to_target
+from improper_ros.experiments.paper_stats import c_t_summary, median_or_none, phase_hit
 
 SPEEDUP = 100
 
@@ -46,47 +52,80 @@ def cartpole_mixture_target(gains: dict[str, np.ndarray], env: Any, points: int,
     return {"target": [p, 1 - p], "grid": grid.tolist(), "mean_steps_upright": upright}
 
 
-def _variant_block(case: PaperCase, trials: list[Trial], after: int) -> dict[str, Any]:
+def _variant_block(case: PaperCase, trials: list[Trial]) -> dict[str, Any]:
     probabilities = np.stack([t.probabilities for t in trials])
     c_t, c_T = c_t_summary(probabilities, case.support())
-    hits = [steps_to_target(t.steps, t.probabilities, case.target, after=after) for t in trials]
     return {
         "steps": trials[0].steps, "mean": probabilities.mean(axis=0).tolist(),
-        "std": probabilities.std(axis=0).tolist(),
-        "c_t": c_t.tolist(), "c_T": c_T, "hits": hits, "median_hit": median_or_none(hits),
-        "final": probabilities[:, -1].mean(axis=0).tolist(), "run_steps": len(trials[0].costs),
+        "std": probabilities.std(axis=0).tolist(), "c_t": c_t.tolist(), "c_T": c_T,
+        "final": probabilities[:, -1].mean(axis=0).tolist(), "finals": probabilities[:, -1].tolist(),
+        "run_steps": trials[0].steps[-1],
         "trials": len(trials),
     }
 
 
+def _phase_hits(trials: list[Trial], phase: Phase) -> dict[str, Any]:
+    found = [phase_hit(t.steps, t.probabilities, phase.target, phase.start, phase.end) for t in trials]
+    hits = [f["hit"] for f in found]
+    return {"hits": hits, "median_hit": median_or_none(hits),
+            "started_inside": sum(bool(f["started_inside"]) for f in found)}
+
+
+def paper_trial(case: PaperCase, steps: int, seed: int, cartpole: Any | None, bar: tqdm) -> Trial:
+    """One paper-variant trial of a stationary case for `steps` steps (batched physics for the cartpole)."""
+    if case.env == "cartpole":
+        from improper_ros.core.spge import SPGEConfig
+        from improper_ros.experiments.paper_batched import spge_cartpole_trial
+        from improper_ros.experiments.paper_runner import initial_theta
+
+        gains, env = cartpole
+        config = SPGEConfig(theta_init=initial_theta(case, seed), gradient_norm=10.0)  # as make_learner's paper
+        checkpoints, mixtures, _ = spge_cartpole_trial(config, [gains[n] for n in case.controllers], env, steps,
+                                                       seed, case.record_every)
+        bar.update(steps)
+        return Trial(seed, checkpoints, mixtures, np.empty(0), 0)
+    return run_trial(case, case.family, "paper", steps, seed, progress=bar.update)
+
+
 def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> dict[str, Any]:
+    """Default variant over the whole schedule; the paper variant phase by phase with >= 100x budgets."""
     steps = case_steps(case, size)
     extra: dict[str, Any] = {}
     if case.name == "spge_cartpole_mixture" and cartpole is not None:
         extra["grid_target"] = cartpole_mixture_target(*cartpole, size.baseline_grid, min(size.cartpole_trials, 30))
         case = dataclasses.replace(case, target=tuple(extra["grid_target"]["target"]))
-    after = case.last_switch(steps)
     start = time.perf_counter()
     default = [run_trial(case, case.family, "default", steps, s, cartpole=cartpole, progress=bar.update)
                for s in range(size.trials)]
-    block = _variant_block(case, default, after)
-    reference = block["median_hit"] if block["median_hit"] is not None else steps - after
-    budget = min(SPEEDUP * max(reference, case.record_every), size.paper_cap)
-    paper_steps = after + math.ceil(budget / case.record_every) * case.record_every
-    bar.total += size.paper_trials * paper_steps
-    bar.refresh()
-    paper = [run_trial(case, case.family, "paper", paper_steps, s, schedule_steps=steps, cartpole=cartpole,
-                       progress=bar.update) for s in range(size.paper_trials)]
-    paper_block = _variant_block(case, paper, after)
-    speedup = None
-    if block["median_hit"] is not None:
-        paper_hit = paper_block["median_hit"]
-        denominator = max(block["median_hit"], case.record_every)  # hits are measured on the checkpoint grid
-        speedup = {"value": (paper_hit if paper_hit is not None else paper_steps - after) / denominator,
-                   "lower_bound": paper_hit is None}
+    phases = []
+    paper_trials: list[list[Trial]] = []
+    for phase in case.phases(steps):
+        mine = _phase_hits(default, phase)
+        # budget: SPEEDUP x the default's median, so "> budget" proves >= SPEEDUP x; if the default did
+        # not get there, the paper variant gets the same phase length (no ratio is claimed then)
+        reference = mine["median_hit"]
+        budget = phase.end - phase.start if reference is None else SPEEDUP * max(reference, case.record_every)
+        budget = min(budget, size.paper_cap, case.extra.get("paper_cap", size.paper_cap))
+        budget = math.ceil(budget / case.record_every) * case.record_every
+        bar.total += size.paper_trials * budget
+        bar.refresh()
+        pcase = case.phase_case(phase)
+        trials = [paper_trial(pcase, budget, s, cartpole, bar) for s in range(size.paper_trials)]
+        paper_trials.append(trials)
+        theirs = _phase_hits(trials, dataclasses.replace(phase, start=0, end=budget))
+        speedup = None
+        if reference is not None:
+            denominator = max(reference, case.record_every)  # hits are measured on the checkpoint grid
+            value = theirs["median_hit"] if theirs["median_hit"] is not None else budget
+            speedup = {"value": value / denominator, "lower_bound": theirs["median_hit"] is None}
+        phases.append({"index": phase.index, "start": phase.start, "end": phase.end, "rates": list(phase.rates),
+                       "target": list(phase.target), "paper_start": list(pcase.start or ()),
+                       "default": mine, "paper": theirs, "paper_budget": budget, "speedup": speedup})
     result: dict[str, Any] = {
-        "case": dataclasses.asdict(case), "steps": steps, "after": after, "default": block, "paper": paper_block,
-        "paper_budget": paper_steps - after, "speedup": speedup, "seconds": time.perf_counter() - start, **extra,
+        "case": dataclasses.asdict(case), "steps": steps, "after": case.last_switch(steps),
+        "default": _variant_block(case, default), "paper": _concatenated_block(case, paper_trials),
+        "phases": phases, "paper_budget": sum(p["paper_budget"] for p in phases),
+        "seconds": time.perf_counter() - start, **extra,
     }
     if case.family == "nac":
         from improper_ros.experiments.paper_baselines import run_baselines, score_trial
@@ -95,6 +134,21 @@ def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> di
         own = {"nac": [score_trial(case, t) for t in default[:seeds]]}
         result["baselines"] = run_baselines(case, steps, seeds, size.baseline_grid, own)
     return result
+
+
+def _concatenated_block(case: PaperCase, per_phase: list[list[Trial]]) -> dict[str, Any]:
+    """The paper variant's phase runs laid end to end (step offsets added), for the plot and c_t."""
+    joined = []
+    for seed_trials in zip(*per_phase, strict=True):
+        steps: list[int] = []
+        probabilities = []
+        for trial in seed_trials:
+            offset = steps[-1] if steps else 0
+            first = 1 if steps else 0  # the next phase's step 0 would repeat the previous phase's last step
+            steps += [offset + s for s in trial.steps[first:]]
+            probabilities.append(trial.probabilities[first:])
+        joined.append(Trial(seed_trials[0].seed, steps, np.concatenate(probabilities), np.empty(0), 0))
+    return _variant_block(case, joined)
 
 
 def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = None,

@@ -13,6 +13,7 @@ the paper's shape; NACIL's switch at ceil(1e5 / 3) is exact in the full size
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 
@@ -32,11 +33,11 @@ class Size:
 
 
 SIZE_SETTINGS = {
-    "tiny": Size(trials=2, paper_trials=1, scale=0.02, paper_cap=4_000, delay_trials=2,
+    "tiny": Size(trials=2, paper_trials=1, scale=0.02, paper_cap=20_000, delay_trials=2,
                  cartpole_trials=3, baseline_grid=3, baseline_trials=1),
-    "quick": Size(trials=4, paper_trials=1, scale=1.0, paper_cap=1_000_000, delay_trials=40,
+    "quick": Size(trials=4, paper_trials=1, scale=1.0, paper_cap=30_000_000, delay_trials=40,
                   cartpole_trials=100, baseline_grid=11, baseline_trials=2),
-    "full": Size(trials=20, paper_trials=5, scale=1.0, paper_cap=20_000_000, delay_trials=200,
+    "full": Size(trials=20, paper_trials=5, scale=1.0, paper_cap=100_000_000, delay_trials=200,
                  cartpole_trials=100, baseline_grid=21, baseline_trials=20),
 }
 
@@ -61,6 +62,7 @@ class PaperCase:
     record_every: int = 100
     notes: str = ""
     extra: dict = field(default_factory=dict)
+    phase_targets: tuple[tuple[float, ...], ...] = ()  # pi* before the first switch, after each; () = (target,)
 
     def switch_steps(self, steps: int) -> list[tuple[int, tuple[float, ...]]]:
         return [(math.ceil(steps * fraction), rates) for fraction, rates in self.switches]
@@ -69,9 +71,54 @@ class PaperCase:
         switches = self.switch_steps(steps)
         return switches[-1][0] if switches else 0
 
+    def phases(self, steps: int) -> list[Phase]:
+        """The stationary stretches of a run of `steps`: between switches, each with its own pi*."""
+        starts = [(0, self.rates), *self.switch_steps(steps)]
+        targets = self.phase_targets or (self.target,)
+        if len(targets) != len(starts):
+            raise ValueError(f"{self.name}: {len(starts)} phases but {len(targets)} phase targets")
+        ends = [start for start, _ in starts[1:]] + [steps]
+        return [Phase(i, start, end, rates, tuple(target))
+                for i, ((start, rates), end, target) in enumerate(zip(starts, ends, targets, strict=True))]
+
+    def phase_case(self, phase: Phase) -> PaperCase:
+        """A stationary case with this phase's rates and pi*, started where a perfect tracker would be.
+
+        Phase 0 keeps the case's own start; phase k > 0 starts at pi* of phase k - 1, the mixture a
+        learner that had tracked the previous phase would hold at the switch (never within 0.05 of this
+        phase's pi* here), so reaching this phase's pi* has to be earned after the switch.
+        """
+        if phase.index == 0:
+            return dataclasses.replace(self, switches=(), phase_targets=(), target=phase.target)
+        start = self.phase_targets[phase.index - 1]
+        return dataclasses.replace(self, rates=phase.rates, switches=(), phase_targets=(), target=phase.target,
+                                   start=tuple(start), random_start=False)
+
     def support(self) -> list[int]:
         """Controllers with pi*(m) > 0: the ones c_t watches."""
         return [m for m, p in enumerate(self.target) if p > 0]
+
+
+@dataclass(frozen=True)
+class Phase:
+    index: int
+    start: int  # first step under these rates
+    end: int  # the next switch (or the end of the run)
+    rates: tuple[float, ...]
+    target: tuple[float, ...]
+
+
+def two_queue_target(rates: tuple[float, float]) -> tuple[float, float]:
+    """pi* of {serve queue 1, serve queue 2} under Bernoulli rates: the square-root rule.
+
+    With p = pi(serve 1), queue i is a discrete-time Geo/Geo/1 queue with mean length
+    ~ lambda_i (1 - lambda_i) / (mu_i - lambda_i), mu = (p, 1 - p); minimising the sum splits the
+    slack 1 - lambda_1 - lambda_2 in proportion to sqrt(lambda_i (1 - lambda_i)). For (0.4, 0.3)
+    this gives the paper's (0.555, 0.445), for equal rates (0.5, 0.5).
+    """
+    w1, w2 = (math.sqrt(lam * (1 - lam)) for lam in rates)
+    p = rates[0] + (1 - sum(rates)) * w1 / (w1 + w2)
+    return (round(p, 3), round(1 - p, 3))
 
 
 TWO = ("serve:0", "serve:1")
@@ -94,18 +141,29 @@ CASES: tuple[PaperCase, ...] = (
         name="spge_path4", title="SPGE, 4-queue path graph, MW/MER/{1,3}/{2,4}/{1,4}", figure="Fig. 2(c)",
         family="spge", env="queue", network="path4", controllers=PATH4_CONTROLLERS,
         target=(0.0, 1.0, 0.0, 0.0, 0.0), rates=(0.495,) * 4, steps=300_000, tie_break="max_weight",
-        record_every=500, notes="MER ties broken by MaxWeight (random ties make MER unstable here)",
+        record_every=500,
+        # tuned for this case (SPGE's own knobs): a 10x larger normalised step (1.0 per update) and 500-step,
+        # gamma 0.998 rollouts, so a rollout sees queues build up; SPGEConfig.fast() stays mixed at 3e5 steps
+        extra={"spge": {"learning_rate": 0.1, "rollout_length": 500, "discount": 0.998}, "paper_cap": 2_000_000},
+        notes="MER ties broken by MaxWeight (random ties make MER unstable here); SPGE tuned: eta 0.1, lt 500, "
+              "gamma 0.998 (SPGEConfig.fast() otherwise); the paper variant's budget is capped at 2e6 steps",
     ),
     PaperCase(
         name="spge_two_queue_varying", title="SPGE, 2 queues, (0.3,0.6)->(0.6,0.3)->(0.49,0.49)",
         figure="Fig. 2(d)", family="spge", env="queue", controllers=TWO, target=(0.5, 0.5),
         rates=(0.3, 0.6), switches=((1 / 3, (0.6, 0.3)), (2 / 3, (0.49, 0.49))), steps=600_000,
         record_every=500,
+        phase_targets=(two_queue_target((0.3, 0.6)), two_queue_target((0.6, 0.3)), (0.5, 0.5)),
+        notes="phase targets by the square-root rule: (0.35, 0.65), (0.65, 0.35), (0.5, 0.5)",
     ),
     PaperCase(
         name="spge_chain", title="SPGE, chain MDP {K1, K2}", figure="appendix, chain MDP figure",
         family="spge", env="chain", controllers=("K1", "K2"), target=(0.5, 0.5), steps=200_000,
         random_start=True, record_every=500,
+        # normalised steps of eta * 10: SPGEConfig.fast()'s 0.2 jitters pi by ~0.07 around the flat optimum,
+        # more than the 0.05 band; 0.05 per update stays inside it
+        extra={"spge": {"learning_rate": 0.005}},
+        notes="SPGE tuned: eta 0.005 (SPGEConfig.fast() otherwise), so the normalised step stays inside the band",
     ),
     PaperCase(
         name="nac_equal_rates", title="NACIL, 2 queues, lambda = (0.4, 0.4)", figure="Fig. 3(a)",
@@ -120,8 +178,10 @@ CASES: tuple[PaperCase, ...] = (
     PaperCase(
         name="nac_switch", title="NACIL, 2 queues, (0.4,0.3)->(0.3,0.4) at ceil(T/3)", figure="Fig. 3(c)",
         family="nac", env="queue", controllers=TWO, target=(0.445, 0.555), rates=(0.4, 0.3),
-        switches=((1 / 3, (0.3, 0.4)),), steps=100_000,
-        notes="T = 1e5 in the full size, so the switch is at ceil(1e5/3) = 33334",
+        switches=((1 / 3, (0.3, 0.4)),), steps=100_000, phase_targets=((0.555, 0.445), (0.445, 0.555)),
+        start=(0.2, 0.8),
+        notes="T = 1e5 in the full size, so the switch is at ceil(1e5/3) = 33334; start pi(K1) = 0.2 (uniform is "
+              "only 0.055 from phase 1's pi*, so a learner that barely moves would be credited)",
     ),
     PaperCase(
         name="nac_unequal_rates", title="NACIL, 2 queues, lambda = (0.4, 0.3)", figure="appendix, NACIL (0.4,0.3)",

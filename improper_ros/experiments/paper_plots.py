@@ -41,8 +41,8 @@ def plot_case(result: dict[str, Any], path: Path) -> None:
     for ax in axes[:2]:
         for target in set(case["target"]):
             ax.axhline(target, color="k", linestyle=":", linewidth=0.8)
-        if result["after"]:
-            ax.axvline(result["after"], color="grey", linestyle="--", linewidth=0.8)
+    for phase in result.get("phases", [])[1:]:  # switches, on the default variant's whole-schedule axis
+        axes[0].axvline(phase["start"], color="grey", linestyle="--", linewidth=0.8)
     fig.suptitle(f"{case['title']} [{case['figure']}]", fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=90)

@@ -64,7 +64,8 @@ def make_learner(algorithm: str, variant: str, case: PaperCase, seed: int, state
             # the paper rescales GradValue to norm 10 in the cartpole runs only
             norm = 10.0 if case.env == "cartpole" else None
             return SPGE(SPGEConfig(theta_init=theta, gradient_norm=norm), m, seed=seed)
-        return SPGE(SPGEConfig.fast(theta_init=theta), m, seed=seed)
+        # a case may tune SPGE's own settings for its default variant (documented in the case's notes)
+        return SPGE(SPGEConfig.fast(theta_init=theta, **case.extra.get("spge", {})), m, seed=seed)
     if algorithm == "exp3":
         return Exp3(m)
     if algorithm.startswith("fixed:"):

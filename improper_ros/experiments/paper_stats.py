@@ -11,6 +11,7 @@ from collections.abc import Sequence
 import numpy as np
 
 TOLERANCE = 0.05
+HOLD_CHECKPOINTS = 10  # a hit must stay within tolerance for this many checkpoints (or to the phase's end)
 
 
 def c_t_per_trial(probabilities: np.ndarray, support: Sequence[int]) -> np.ndarray:
@@ -35,6 +36,31 @@ def steps_to_target(
         if step >= after and g < tolerance:
             return int(step - after)
     return None
+
+
+def phase_hit(
+    steps: Sequence[int], probabilities: np.ndarray, target: Sequence[float], start: int, end: int,
+    tolerance: float = TOLERANCE, hold: int = HOLD_CHECKPOINTS,
+) -> dict[str, int | bool | None]:
+    """Steps from `start` until the mixture enters the tolerance band of `target` and holds there.
+
+    Counted only for checkpoints in [start, end] (a phase is reached before the next switch or not at
+    all). The hit is the first checkpoint c with max_m |pi(m) - pi*(m)| < tolerance there and at the
+    next `hold` checkpoints (fewer if the phase ends first). If the mixture is already inside the band
+    at `start` nothing is credited (hit None, started_inside True): a learner that never moves must not
+    'reach' a target it happened to start at.
+    """
+    steps_arr = np.asarray(steps)
+    inside = np.abs(np.asarray(probabilities) - np.asarray(target)).max(axis=1) < tolerance
+    window = np.flatnonzero((steps_arr >= start) & (steps_arr <= end))
+    if window.size == 0:
+        return {"hit": None, "started_inside": False}
+    if inside[window[0]]:
+        return {"hit": None, "started_inside": True}
+    for position, index in enumerate(window):
+        if inside[index] and inside[window[position:position + hold + 1]].all():
+            return {"hit": int(steps_arr[index] - start), "started_inside": False}
+    return {"hit": None, "started_inside": False}
 
 
 def tail_mean(costs: np.ndarray, fraction: float = 0.2) -> float:

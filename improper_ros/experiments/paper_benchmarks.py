@@ -4,7 +4,7 @@ Each number is measured by its own tool; this module only gathers them:
 - the experiment table from a `experiment paper` summary.json,
 - latency ratios from the JSON `improper-ros bench latency` writes (if present),
 - in-process ticks/s from bench/core_ticks_per_second.py (run here),
-- the lock-step ROS loop rate from the latency JSON's `lockstep_hz` (if present).
+- the lock-step ROS loop rate from the latency JSON's per-configuration `max_loop_hz` (if present).
 """
 
 from __future__ import annotations
@@ -19,7 +19,15 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from improper_ros.experiments.paper_report import convergence_table, delay_lines, falls_lines
+from improper_ros.experiments.paper_report import (
+    CONVERGENCE_RULE,
+    baseline_table,
+    convergence_table,
+    delay_lines,
+    exp3_lines,
+    falls_lines,
+    path_graph_lines,
+)
 
 NOT_MEASURED = "not measured"
 
@@ -44,6 +52,26 @@ def ticks_per_second(script: Path, steps: int = 200_000) -> dict[str, float] | N
     return numbers or None
 
 
+def latency_lines(latency: dict[str, Any]) -> list[str]:
+    """bench/latency.py's JSON: per-configuration p50/p99/max and flat-out loop rate, then the ratios."""
+    keys = ("p50_us", "p99_us", "max_us", "max_loop_hz")
+    configs = [k for k, v in latency.items() if isinstance(v, dict) and "p50_us" in v]
+    lines = ["| configuration | p50 us | p99 us | max us | lock-step loop Hz | states | missed |",
+             "|---|---|---|---|---|---|---|"]
+    for name in configs:
+        row = latency[name]
+        lines.append(f"| {name} | " + " | ".join(f"{row[k]:.0f}" for k in keys)
+                     + f" | {row.get('states', '')} | {row.get('missed', '')} |")
+    ratios = latency.get("ratios", {})
+    if ratios:
+        lines += ["", "| ratio | p50 | p99 | max | loop Hz |", "|---|---|---|---|---|"]
+        lines += [f"| {name} | " + " | ".join(f"{r[k]:.2f}" for k in keys) + " |" for name, r in ratios.items()]
+    settings = latency.get("settings")
+    if settings:
+        lines += ["", "Settings: " + ", ".join(f"{k} {v}" for k, v in settings.items())]
+    return lines
+
+
 def _machine_line(m: dict[str, Any]) -> str:
     return f"nproc {m['nproc']}, {m['cpu']}, Python {m['python']}, {m['date']}"
 
@@ -56,24 +84,34 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
     if paper_summary is not None and paper_summary.is_file():
         summary = json.loads(paper_summary.read_text())
         lines += [f"From `{paper_summary}` ({summary['size']} size, {summary.get('seconds', 0):.0f} s wall time).",
-                  "", *convergence_table(summary["cases"]), ""]
+                  "", CONVERGENCE_RULE, "", *convergence_table(summary["cases"]), "",
+                  "### Baselines (tail mean backlog, lower is better; chain: V(s_1), higher is better)", "",
+                  *baseline_table(summary["cases"]), "", *exp3_lines(summary["cases"]), ""]
         if "delay_table" in summary:
-            lines += ["### Path-graph mean packet delays", "", *delay_lines(summary["delay_table"]), ""]
+            lines += ["### Path-graph mean packet delays", "", *delay_lines(summary["delay_table"]), "",
+                      *path_graph_lines(summary["cases"], summary["delay_table"]), ""]
         if "falls_table" in summary:
             lines += ["### Cartpole falls", "", *falls_lines(summary["falls_table"]), ""]
     else:
         lines += [NOT_MEASURED, ""]
     latency = json.loads(latency_json.read_text()) if latency_json is not None and latency_json.is_file() else None
     lines += ["## Latency ratios (`improper-ros bench latency`)", ""]
-    lines += (["```json", json.dumps(latency, indent=1), "```"] if latency else [f"| ratio | value |\n|---|---|\n"
-                                                                                  f"| all | {NOT_MEASURED} |"])
+    if isinstance(latency, dict) and any(isinstance(v, dict) and "p50_us" in v for v in latency.values()):
+        lines += [f"From `{latency_json}`.", "", *latency_lines(latency)]
+    elif latency:
+        lines += [f"From `{latency_json}`.", "", "```json", json.dumps(latency, indent=1), "```"]
+    else:
+        lines += ["| ratio | value |", "|---|---|", f"| all | {NOT_MEASURED} |"]
     ticks = ticks_per_second(ticks_script)
     lines += ["", "## In-process ticks/s (bench/core_ticks_per_second.py)", "",
               "| loop | ticks/s |", "|---|---|"]
     lines += [f"| {k} | {v:.0f} |" for k, v in ticks.items()] if ticks else [f"| all | {NOT_MEASURED} |"]
-    lockstep = latency.get("lockstep_hz") if isinstance(latency, dict) else None
-    lines += ["", "## Lock-step ROS loop rate", "",
-              f"{lockstep} Hz" if lockstep is not None else NOT_MEASURED, ""]
+    loops = {k: v["max_loop_hz"] for k, v in latency.items() if isinstance(v, dict) and "max_loop_hz" in v} \
+        if isinstance(latency, dict) else {}
+    lines += ["", "## Lock-step ROS loop rate", ""]
+    lines += ([f"{k}: {v:.0f} Hz (flat out, from the latency JSON)" for k, v in loops.items()] if loops
+              else [NOT_MEASURED])
+    lines += [""]
     text = "\n".join(lines)
     out.write_text(text)
     return text

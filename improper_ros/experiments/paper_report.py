@@ -13,25 +13,49 @@ def _steps(value: float | None, budget: int) -> str:
     return f"> {budget:.3g}" if value is None else f"{value:.0f}"
 
 
+def _ratio(speedup: dict[str, Any] | None) -> str:
+    if speedup is None:
+        return "n/a (default did not converge)"
+    return (">= " if speedup["lower_bound"] else "") + f"{speedup['value']:.0f}x"
+
+
 def convergence_table(cases: dict[str, Any]) -> list[str]:
+    """One row per case and phase (switching cases have one per rate phase)."""
     lines = [
-        "| case | paper figure | target pi* | default: median steps (trials) | paper variant: median steps | "
-        "ratio paper/default | final pi (default) | c^T default | c^T paper |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| case | paper figure | phase (rates) | target pi* | default: median steps (trials reached) | "
+        "paper variant: start, median steps | ratio paper/default | final pi (default) | c^T default | "
+        "c^T paper |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in cases.values():
-        d, p = r["default"], r["paper"]
-        hits = sum(h is not None for h in d["hits"])
-        ratio = "n/a (default did not converge)"
-        if r["speedup"] is not None:
-            ratio = ("> " if r["speedup"]["lower_bound"] else "") + f"{r['speedup']['value']:.0f}x"
-        lines.append(
-            f"| {r['case']['name']} | {r['case']['figure']} | {_fmt(r['case']['target'])} | "
-            f"{_steps(d['median_hit'], d['run_steps'] - r['after'])} ({hits}/{d['trials']} reached) | "
-            f"{_steps(p['median_hit'], r['paper_budget'])} | {ratio} | {_fmt(d['final'])} | "
-            f"{d['c_T']:.3f} | {p['c_T']:.3f} |"
-        )
+        d = r["default"]
+        for ph in r["phases"]:
+            mine, theirs = ph["default"], ph["paper"]
+            reached = sum(h is not None for h in mine["hits"])
+            inside = f", {mine['started_inside']} started inside" if mine["started_inside"] else ""
+            phase = f"{ph['index'] + 1}/{len(r['phases'])} {_fmt(ph['rates'])}" if ph["rates"] else "1/1"
+            start = _fmt(ph["paper_start"]) if ph["paper_start"] else "case start"
+            lines.append(
+                f"| {r['case']['name']} | {r['case']['figure']} | {phase} | {_fmt(ph['target'])} | "
+                f"{_steps(mine['median_hit'], ph['end'] - ph['start'])} ({reached}/{len(mine['hits'])}{inside}) | "
+                f"{start}, {_steps(theirs['median_hit'], ph['paper_budget'])} | {_ratio(ph['speedup'])} | "
+                f"{_fmt(d['final'])} | {d['c_T']:.3f} | {r['paper']['c_T']:.3f} |"
+            )
     return lines
+
+
+CONVERGENCE_RULE = (
+    "Steps to pi* count from the start of each rate phase (the switch) until max_m |pi(m) - pi*(m)| < 0.05 "
+    "holds at a checkpoint and at the next 10 checkpoints (or to the phase's end), before the next switch; "
+    "a run already inside the band at the phase's start is not credited. Default = ACILConfig() / "
+    "SPGEConfig.fast() over the case's whole schedule. Paper = ACILConfig.paper() / SPGEConfig(), run "
+    "phase by phase as a stationary run with that phase's rates, started at the previous phase's pi* (a "
+    "perfect tracker's state at the switch; phase 1: the case's start), with a budget of 100x the default's "
+    "median for that phase, so '> B' proves >= 100x ('>= Nx' in the ratio column). Where the default did not "
+    "converge, the paper variant gets the same phase length and no ratio is claimed. The paper variant of "
+    "the cartpole cases runs on a batched numpy copy of the pybullet dynamics (paper_batched.py; equal to "
+    "CartpoleEnv to 1e-15 per step, tested)."
+)
 
 
 def _fmt(values: list[float]) -> str:
@@ -52,6 +76,42 @@ def baseline_table(cases: dict[str, Any]) -> list[str]:
             + " | ".join(f"{lr[k]:.3f} ± {sd[k]:.3f}" for k in ("exp3", "nac", "ac")) + " |"
         )
     return lines
+
+
+def exp3_lines(cases: dict[str, Any]) -> list[str]:
+    """The must-show comparison: EXP3 vs ACIL (NAC, AC) on tail backlog where a strict mixture is optimal."""
+    out = []
+    for name in ("nac_equal_rates", "nac_unequal_rates", "nac_switch"):
+        b = cases.get(name, {}).get("baselines")
+        if b is None:
+            continue
+        lr = b["learners"]
+        verdict = "worse" if lr["exp3"] > max(lr["nac"], lr["ac"]) else "NOT worse"
+        out.append(f"- {name}: EXP3 tail backlog {lr['exp3']:.2f} vs NAC {lr['nac']:.2f} / AC {lr['ac']:.2f} "
+                   f"(best fixed mixture {b['best_fixed'][1]:.2f}): EXP3 is {verdict}. EXP3 competes with the "
+                   "best single controller (bandit regret), and every single controller leaves one queue "
+                   "unserved, so it cannot reach the stabilising mixture.")
+    return out
+
+
+def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None) -> list[str]:
+    """What SPGE did on the path graph, trial by trial, next to the MER/MW delay gap it has to detect."""
+    r = cases.get("spge_path4")
+    if r is None:
+        return []
+    hits = r["phases"][0]["default"]["hits"]
+    ends = "; ".join(f"{_fmt(f)} (reached: {h if h is not None else 'no'})" for f, h in
+                     zip(r["default"]["finals"], hits, strict=True))
+    gap = ""
+    if delays is not None:
+        rows = delays["rows"]
+        gap = (f" Delays here: MER {rows['mer']['mean']:.2f} vs MaxWeight {rows['max_weight']['mean']:.2f} "
+               f"(std error {rows['mer']['stderr']:.2f}); paper 20.96 vs 22.11, a ~5% gap.")
+    return [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial (MW, MER, {{1,3}}, {{2,4}}, "
+            f"{{1,4}}): {ends}.{gap} The three fixed schedules are dropped quickly; MER vs MaxWeight is not "
+            "resolved reliably: from empty queues their rollout returns differ by less than the rollout noise, so "
+            "SPGE's normalised step commits to whichever of the two corners the noise favours (SPGEConfig.fast() "
+            "instead stays mixed, ~0.55-0.7 on MER at 3e5 steps)."]
 
 
 def delay_lines(table: dict[str, Any]) -> list[str]:
@@ -91,11 +151,9 @@ def write_report(summary: dict[str, Any], out: Path) -> None:
     lines = [f"# Paper reproduction ({summary['size']} size)", "",
              f"Total wall time {summary.get('seconds', 0):.0f} s. One PNG per case next to this file.", "",
              "## Steps to the paper's end state (max_m |pi(m) - pi*(m)| < 0.05)", "",
-             "Default = ACILConfig() / SPGEConfig.fast(); paper = ACILConfig.paper() / SPGEConfig(). "
-             "For switching cases, steps count from the last switch. The paper variant's budget is 100x the "
-             "default's median (capped); '> B' means it did not get there in B steps.", "",
+             CONVERGENCE_RULE, "",
              *convergence_table(cases), "",
-             "## Baselines (same environment, first seeds)", "", *baseline_table(cases), ""]
+             "## Baselines (same environment, first seeds)", "", *baseline_table(cases), "", *exp3_lines(cases), ""]
     if "delay_table" in summary:
         lines += ["## Path-graph mean packet delays", "", *delay_lines(summary["delay_table"]), ""]
     if "falls_table" in summary:
@@ -106,7 +164,10 @@ def write_report(summary: dict[str, Any], out: Path) -> None:
         c = r["case"]
         lines.append(f"- **{c['name']}** ({c['title']}): {r['steps']} steps, {r['default']['trials']} default / "
                      f"{r['paper']['trials']} paper trials, {r['seconds']:.0f} s. {c['notes']}")
-    lines += ["", "## Discrepancies with the paper", "", *DISCREPANCIES]
+    lines += ["", "## Discrepancies with the paper", "", *DISCREPANCIES,
+              *path_graph_lines(cases, summary.get("delay_table")),
+              "- Paper-variant final mixtures (last phase): " + "; ".join(
+                  f"{r['case']['name']} {_fmt(r['paper']['final'])}" for r in cases.values())]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 
@@ -118,16 +179,16 @@ DISCREPANCIES = [
     "- Path-graph delays depend on horizon, buffer and MER tie-breaking, none given in the paper; the fixed "
     "schedules' ~80 is the buffer cap (two unserved queues at 80 each / 1.98), and MER with random ties is "
     "unstable (row 'mer (random ties)').",
-    "- The paper variant of ACIL (alpha = 1e-4, T_c = 20, phi(s) = s) moves theta by ~1e-4 per 650 steps; the "
-    "paper's axes count iterations, not steps, so it does not reach the end states within any budget here.",
+    "- The paper variant of ACIL (alpha = 1e-4, beta = 1e-3, T_c = 20, phi(s) = s on raw queue lengths) either "
+    "barely moves or, once a queue grows, its critic overflows (numpy overflow warnings from core/acil.py) and "
+    "the mixture runs to a corner and stays there (its final mixtures are listed below); the paper's axes count "
+    "iterations, not steps. SPGE's paper variant moves theta by at most eta * 10 = 1e-3 per 3100-step update on "
+    "the cartpole, so it needs >= ~4e6 steps for either cartpole target even with exact gradients.",
     "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
-    "- Switching cases count steps after the last switch; a paper variant that never left the uniform start can "
-    "be 'within 0.05' there trivially (spge_two_queue_varying ends at (0.49, 0.49) -> pi* = (0.5, 0.5); "
-    "nac_switch's pi* = (0.445, 0.555) is 0.055 from uniform). Those paper-variant numbers are not convergence.",
-    "- Where the paper variant's budget hits the size's cap (quick: 1e6 steps), '> B' is below 100x the "
-    "default; the full size raises the cap to 2e7.",
-    "- SPGE with SPGEConfig.fast() on the 5-controller path graph does not reach pi(MER) > 0.95 within 3e5 "
-    "steps (it ranks MER first but slowly).",
+    "- The paper does not give pi* for the first two phases of Fig. 2(d); they are the square-root rule's "
+    "(paper_cases.two_queue_target), which also gives the paper's (0.555, 0.445) for (0.4, 0.3).",
+    "- Where a paper-variant budget hits a cap (size cap, or the path graph's own 2e6 in quick, since "
+    "sequential path-graph steps run at ~1e5/s), '>= Nx' is below 100x; the report says so by the number.",
     "- Cartpole falls: K1/K2 fall in all trials here (paper: 38 and 46 of 100) with the cartpole module's "
     "Delta (scale 0.7, seed 11); K_conv and K_opt never fall (paper: 8 and 0).",
 ]

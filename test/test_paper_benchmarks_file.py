@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from pathlib import Path
 
 from improper_ros.experiments import bench_cli, paper_cli
@@ -25,3 +26,16 @@ def test_bench_subcommand_parses() -> None:
     bench_cli.register(parser.add_subparsers(dest="command", required=True))
     args = parser.parse_args(["bench", "--out", "x.md", "--reuse"])
     assert args.func is bench_cli.run and args.reuse
+
+
+def test_latency_json_of_bench_latency_becomes_tables(tmp_path: Path) -> None:
+    row = {"p50_us": 700.0, "p99_us": 1100.0, "max_us": 2700.0, "max_loop_hz": 1486.6, "states": 10, "missed": 0}
+    latency = {"relay": row, "mixer_m2": row, "ratios": {"mixer_m2/relay": {k: 1.0 for k in
+                                                                          ("p50_us", "p99_us", "max_us",
+                                                                           "max_loop_hz")}},
+               "settings": {"rate_hz": 500.0}}
+    path = tmp_path / "latency.json"
+    path.write_text(json.dumps(latency))
+    text = write_benchmarks(tmp_path / "B.md", None, path, tmp_path / "missing.py")
+    assert "| mixer_m2/relay | 1.00 | 1.00 | 1.00 | 1.00 |" in text
+    assert "relay: 1487 Hz" in text and str(path) in text

@@ -22,11 +22,9 @@ import time
 from typing import Any
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
@@ -57,6 +55,7 @@ from improper_ros.nodes.mixer_parameters import (
     string_list,
     validate_changes,
 )
+from improper_ros.nodes.node_main import run_node
 
 # Commands and states: keep-last, reliable, small depth (a late command is worthless).
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -125,7 +124,9 @@ class MixerNode(Node):
         if not self._connect():
             self.discovery_timer = self.create_timer(DISCOVERY_PERIOD, self._connect, clock=self.steady)
         if self.lockstep:
-            self.create_timer(0.005, self._poll, clock=self.steady)
+            # 50 Hz is fine-grained enough for deadlines of command_timeout (>= 0.1 s in practice) and
+            # costs the executor 4x fewer wake-ups than 200 Hz
+            self.create_timer(0.02, self._poll, clock=self.steady)
         else:
             self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
@@ -387,16 +388,7 @@ class MixerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = MixerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.save_checkpoint()
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(MixerNode, args, before_destroy=lambda node: node.save_checkpoint())
 
 
 if __name__ == "__main__":

@@ -159,7 +159,7 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     size = SIZE_SETTINGS[size_name]
     selected = select_cases(cases)
     out.mkdir(parents=True, exist_ok=True)
-    began = time.perf_counter()
+    began, cpu_began = time.perf_counter(), time.process_time()
     cartpole = _cartpole_setup() if any(c.env == "cartpole" for c in selected) else None
     results: dict[str, Any] = {}
     total = sum(size.trials * case_steps(c, size) for c in selected)
@@ -178,5 +178,7 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
         tiny = size_name == "tiny"
         summary["falls_table"] = falls_table(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500)
     summary["seconds"] = time.perf_counter() - began
+    # CPU time too: on a shared 2-core machine wall time also measures the other tenants
+    summary["cpu_seconds"] = time.process_time() - cpu_began
     write_report(summary, out)
     return summary

@@ -83,7 +83,8 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
     lines += ["## Paper experiments (steps to the end state, default vs paper hyperparameters)", ""]
     if paper_summary is not None and paper_summary.is_file():
         summary = json.loads(paper_summary.read_text())
-        lines += [f"From `{paper_summary}` ({summary['size']} size, {summary.get('seconds', 0):.0f} s wall time).",
+        cpu = f", {summary['cpu_seconds']:.0f} s CPU" if "cpu_seconds" in summary else ""
+        lines += [f"From `{paper_summary}` ({summary['size']} size, {summary.get('seconds', 0):.0f} s wall time{cpu}).",
                   "", CONVERGENCE_RULE, "", *convergence_table(summary["cases"]), "",
                   "### Baselines (tail mean backlog, lower is better; chain: V(s_1), higher is better)", "",
                   *baseline_table(summary["cases"]), "", *exp3_lines(summary["cases"]), ""]

@@ -33,7 +33,8 @@ def convergence_table(cases: dict[str, Any]) -> list[str]:
             mine, theirs = ph["default"], ph["paper"]
             reached = sum(h is not None for h in mine["hits"])
             inside = f", {mine['started_inside']} started inside" if mine["started_inside"] else ""
-            phase = f"{ph['index'] + 1}/{len(r['phases'])} {_fmt(ph['rates'])}" if ph["rates"] else "1/1"
+            rates = "(" + ", ".join(f"{v:g}" for v in ph["rates"]) + ")"  # 0.495 must not print as 0.49
+            phase = f"{ph['index'] + 1}/{len(r['phases'])} {rates}" if ph["rates"] else "1/1"
             start = _fmt(ph["paper_start"]) if ph["paper_start"] else "case start"
             lines.append(
                 f"| {r['case']['name']} | {r['case']['figure']} | {phase} | {_fmt(ph['target'])} | "
@@ -149,7 +150,8 @@ def write_report(summary: dict[str, Any], out: Path) -> None:
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float) + "\n")
     cases = summary["cases"]
     lines = [f"# Paper reproduction ({summary['size']} size)", "",
-             f"Total wall time {summary.get('seconds', 0):.0f} s. One PNG per case next to this file.", "",
+             f"Total wall time {summary.get('seconds', 0):.0f} s ({summary.get('cpu_seconds', 0):.0f} s CPU). "
+             "One PNG per case next to this file.", "",
              "## Steps to the paper's end state (max_m |pi(m) - pi*(m)| < 0.05)", "",
              CONVERGENCE_RULE, "",
              *convergence_table(cases), "",

@@ -55,7 +55,7 @@ CONVERGENCE_RULE = (
     "median for that phase, so '> B' proves >= 100x ('>= Nx' in the ratio column). Where the default did not "
     "converge, the paper variant gets the same phase length and no ratio is claimed. The paper variant of "
     "the cartpole cases runs on a batched numpy copy of the pybullet dynamics (paper_batched.py; equal to "
-    "CartpoleEnv to 1e-15 per step, tested)."
+    "CartpoleEnv within 1e-12 per step, tested)."
 )
 
 
@@ -184,8 +184,9 @@ DISCREPANCIES = [
     "- The paper variant of ACIL (alpha = 1e-4, beta = 1e-3, T_c = 20, phi(s) = s on raw queue lengths) either "
     "barely moves or, once a queue grows, its critic overflows (numpy overflow warnings from core/acil.py) and "
     "the mixture runs to a corner and stays there (its final mixtures are listed below); the paper's axes count "
-    "iterations, not steps. SPGE's paper variant moves theta by at most eta * 10 = 1e-3 per 3100-step update on "
-    "the cartpole, so it needs >= ~4e6 steps for either cartpole target even with exact gradients.",
+    "iterations, not steps. SPGE's paper variant moves theta by exactly eta * 10 = 1e-3 per update of "
+    "10 x 10 rollouts of <= 31 steps on the cartpole: with full-length rollouts (fewer steps only if a pole falls "
+    "within 31 steps) that is >= 5e6 steps for either cartpole target even with exact gradients.",
     "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
     "- The paper does not give pi* for the first two phases of Fig. 2(d); they are the square-root rule's "
     "(paper_cases.two_queue_target), which also gives the paper's (0.555, 0.445) for (0.4, 0.3).",

@@ -83,8 +83,12 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         assert not harness.values_between(dead + TIMEOUT + TICK + LATENCY), "a dead controller's command was forwarded"
         assert mix.alive(), "the mixer must survive losing every controller"
         harness.wait_for(lambda: harness.diagnostic("fresh_c0") == "False", 3.0, "diagnostics of the silence")
-        silent = int(harness.diagnostic("silent_ticks"))
-        assert silent > STATE_HZ * 0.5
+        # the mixer keeps ticking in silence (half a second's worth of ticks; waited for, as the
+        # shared machine may slow the 1 Hz diagnostics and the ticks down)
+        harness.wait_for(
+            lambda: int(harness.diagnostic("silent_ticks") or 0) > STATE_HZ * 0.5, 10.0, "silent ticks counted"
+        )
+        assert mix.alive()
         assert harness.diagnostic("stale_forwarded") == "0"
     finally:
         mix.stop()

@@ -177,11 +177,14 @@ class ACIL:
     ) -> None:
         self._rows.append((state, controller, reward, next_state, probs_used, done))
         self.steps += 1
-        if self.phase == "critic":
-            if len(self._rows) == self.config.critic_batch:
-                self._critic_step()
-        elif len(self._rows) == self.config.actor_batch:
-            self._actor_step()
+        # Extreme inputs may overflow inside a batch step; the steps' own guards (critic reset,
+        # actor step skipped) decide what to do with a non-finite result, so numpy need not warn.
+        with np.errstate(over="ignore", invalid="ignore"):
+            if self.phase == "critic":
+                if len(self._rows) == self.config.critic_batch:
+                    self._critic_step()
+            elif len(self._rows) == self.config.actor_batch:
+                self._actor_step()
 
     # --- the two updates --------------------------------------------------
     def _td_errors(self, rows: list[tuple] | None = None) -> tuple[np.ndarray, np.ndarray]:

@@ -18,6 +18,7 @@ import sys
 from collections.abc import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 
@@ -34,8 +35,13 @@ def make_executor():
     return SingleThreadedExecutor()
 
 
-def run_node(make_node: Callable[[], Node], args: list[str] | None = None,
-             before_destroy: Callable[[Node], None] | None = None) -> None:
+def run_node(
+    make_node: Callable[[], Node],
+    args: list[str] | None = None,
+    before_destroy: Callable[[Node], None] | None = None,
+    done: Callable[[Node], bool] | None = None,
+) -> None:
+    """Spin make_node() until shutdown, or until done(node) is true (a simulator that finished)."""
     rclpy.init(args=args)
     try:
         node = make_node()
@@ -46,9 +52,14 @@ def run_node(make_node: Callable[[], Node], args: list[str] | None = None,
     executor = make_executor()
     executor.add_node(node)
     try:
-        executor.spin()
+        while rclpy.ok() and not (done is not None and done(node)):
+            executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        # a signal can invalidate the context while the executor builds its wait set: that is a shutdown
+        if rclpy.ok():
+            raise
     finally:
         if before_destroy is not None:
             before_destroy(node)

@@ -8,15 +8,14 @@ answered twice, so the mixer can number answers by state.
 
 from __future__ import annotations
 
-import rclpy
 from rcl_interfaces.msg import ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
 from improper_ros.envs.queues import NETWORKS
+from improper_ros.nodes.node_main import run_node
 from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -47,15 +46,7 @@ class QueueControllerNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = QueueControllerNode()
-    try:
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(QueueControllerNode, args)
 
 
 if __name__ == "__main__":

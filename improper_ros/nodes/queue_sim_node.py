@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -18,6 +17,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+from improper_ros.nodes.node_main import run_node
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -124,7 +124,9 @@ class QueueSimNode(Node):
             else:
                 self.get_logger().info(
                     f"waiting for {wanted} state subscribers (have {subscribers}) and a command publisher "
-                    f"(have {commanders})", throttle_duration_sec=2.0)
+                    f"(have {commanders})",
+                    throttle_duration_sec=2.0,
+                )
             return
         idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
         if idle > self.get_parameter("resend_period").value:
@@ -151,16 +153,7 @@ class QueueSimNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = QueueSimNode()
-    try:
-        while rclpy.ok() and not (node.finished and node.get_parameter("exit_when_done").value):
-            rclpy.spin_once(node, timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(QueueSimNode, args, done=lambda node: node.finished and node.get_parameter("exit_when_done").value)
 
 
 if __name__ == "__main__":

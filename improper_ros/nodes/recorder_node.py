@@ -50,13 +50,14 @@ import rclpy
 import yaml
 from rcl_interfaces.msg import ParameterDescriptor, ParameterType
 from rclpy.context import Context
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
 from improper_ros.bag.writer import BagWriter
+from improper_ros.nodes.node_main import run_node
 
 RECORD_DEPTH = 1000
 INFINITE_SEC, INFINITE_NSEC = 2147483647, 4294967295  # how rosbag2 writes an infinite duration
@@ -252,22 +253,7 @@ def record(
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = RecorderNode()
-        rclpy.spin(node)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    except Exception:
-        # SIGTERM can invalidate the context while spin builds its wait set
-        # (rclpy raises RCLError then); that is a shutdown, anything else is not.
-        if rclpy.ok():
-            raise
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(RecorderNode, args)
 
 
 if __name__ == "__main__":

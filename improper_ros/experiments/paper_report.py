@@ -110,9 +110,9 @@ def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None) -> li
                f"(std error {rows['mer']['stderr']:.2f}); paper 20.96 vs 22.11, a ~5% gap.")
     return [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial (MW, MER, {{1,3}}, {{2,4}}, "
             f"{{1,4}}): {ends}.{gap} The three fixed schedules are dropped quickly; MER vs MaxWeight is not "
-            "resolved reliably: from empty queues their rollout returns differ by less than the rollout noise, so "
-            "SPGE's normalised step commits to whichever of the two corners the noise favours (SPGEConfig.fast() "
-            "instead stays mixed, ~0.55-0.7 on MER at 3e5 steps)."]
+            "resolved reliably. Our reading (not measured separately): from empty queues the two rollout returns "
+            "differ by less than their noise, so SPGE's normalised step commits to whichever corner the noise "
+            "favours. SPGEConfig.fast() untuned instead stays mixed (pi(MER) ~0.5-0.7 at 3e5 steps)."]
 
 
 def delay_lines(table: dict[str, Any]) -> list[str]:

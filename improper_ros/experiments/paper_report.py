@@ -182,7 +182,7 @@ DISCREPANCIES = [
     "schedules' ~80 is the buffer cap (two unserved queues at 80 each / 1.98), and MER with random ties is "
     "unstable (row 'mer (random ties)').",
     "- The paper variant of ACIL (alpha = 1e-4, beta = 1e-3, T_c = 20, phi(s) = s on raw queue lengths) either "
-    "barely moves or, once a queue grows, its critic overflows (numpy overflow warnings from core/acil.py) and "
+    "barely moves or, once a queue grows, its critic on raw queue lengths overflows (core/acil.py) and "
     "the mixture runs to a corner and stays there (its final mixtures are listed below); the paper's axes count "
     "iterations, not steps. SPGE's paper variant moves theta by exactly eta * 10 = 1e-3 per update of "
     "10 x 10 rollouts of <= 31 steps on the cartpole: with full-length rollouts (fewer steps only if a pole falls "

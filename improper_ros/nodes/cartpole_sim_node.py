@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -41,6 +41,7 @@ from std_msgs.msg import Bool, Float64
 from std_srvs.srv import Trigger
 
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.nodes.parameter_declaration import declare
 
 # lock-step: every command must produce exactly one step, so nothing may be dropped
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -136,20 +137,9 @@ class CartpoleSimNode(Node):
         self.last_publish = self.get_clock().now()
         self.create_timer(min(0.05, self.kick_period / 2.0), self._kick)
 
-    def _declare(
-        self,
-        name: str,
-        default: Any,
-        description: str,
-        floating_point_range: list[FloatingPointRange] | None = None,
-        integer_range: list[IntegerRange] | None = None,
-    ) -> None:
-        descriptor = ParameterDescriptor(description=description, read_only=True)
-        if floating_point_range:
-            descriptor.floating_point_range = floating_point_range
-        if integer_range:
-            descriptor.integer_range = integer_range
-        self.declare_parameter(name, default, descriptor)
+    def _declare(self, name: str, default: Any, description: str, *ranges: Any, **keyword_ranges: Any) -> None:
+        # every simulator parameter needs a restart to take effect
+        declare(self, name, default, description, *ranges, read_only=True, **keyword_ranges)
 
     def _value(self, name: str) -> Any:
         return self.get_parameter(name).value

@@ -21,7 +21,6 @@ import numpy as np
 from rcl_interfaces.msg import (
     FloatingPointRange,
     IntegerRange,
-    ParameterDescriptor,
     SetParametersResult,
 )
 from rclpy.node import Node
@@ -31,6 +30,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.policies.lqr import (
     CartpoleModel,
     LQRController,
@@ -94,21 +94,8 @@ class LqrControllerNode(Node):
         self.answered = 0
         self.get_logger().info(f"K = {np.array2string(self.controller.gain, precision=4)}")
 
-    def _declare(
-        self,
-        name: str,
-        default: Any,
-        description: str,
-        floating_point_range: list[FloatingPointRange] | None = None,
-        integer_range: list[IntegerRange] | None = None,
-        read_only: bool = False,
-    ) -> None:
-        descriptor = ParameterDescriptor(description=description, read_only=read_only)
-        if floating_point_range:
-            descriptor.floating_point_range = floating_point_range
-        if integer_range:
-            descriptor.integer_range = integer_range
-        self.declare_parameter(name, default, descriptor)
+    def _declare(self, name: str, default: Any, description: str, *ranges: Any, **options: Any) -> None:
+        declare(self, name, default, description, *ranges, **options)
 
     def _design(self, overrides: dict[str, Any]) -> LQRController:
         """The controller from the current parameters with `overrides` applied."""

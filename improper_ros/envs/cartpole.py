@@ -20,35 +20,15 @@ random impulse on the cart and on the pole.
 
 from __future__ import annotations
 
-import ctypes
 import math
-import os
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import pybullet
 
 from improper_ros.policies.lqr import CartpoleModel, default_cost
-
-
-def _import_pybullet_quietly():
-    """pybullet prints its build time on stdout when imported; that would corrupt `--json` output."""
-    sys.stdout.flush()
-    saved = os.dup(1)
-    try:
-        with open(os.devnull, "w") as devnull:
-            os.dup2(devnull.fileno(), 1)
-            import pybullet as module
-
-            ctypes.CDLL(None).fflush(None)  # the text sits in C's stdio buffer until flushed
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-    return module
-
-
-pybullet = _import_pybullet_quietly()
 
 SLIDER_JOINT = 0
 POLE_JOINT = 1

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import signal
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -32,7 +34,13 @@ def run(args: argparse.Namespace) -> int:
     from improper_ros.experiments.queue_demo import run_queue_demo
 
     domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
-    summary = run_queue_demo(args.steps, args.runs, domain, seed=args.seed, storage=args.storage)
+    # SIGTERM stops the demo like Ctrl-C: every node it started is shut down cleanly
+    signal.signal(signal.SIGTERM, signal.default_int_handler)
+    try:
+        summary = run_queue_demo(args.steps, args.runs, domain, seed=args.seed, storage=args.storage)
+    except KeyboardInterrupt:
+        print("interrupted: every node was stopped; the partial bag is in runs/latest/bag", file=sys.stderr)
+        return 130
     if args.json:
         print(json.dumps(summary, indent=2))
     else:

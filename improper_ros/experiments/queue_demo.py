@@ -90,11 +90,14 @@ class TickCounter:
     def __init__(self, domain_id: int) -> None:
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
+        from rclpy.signals import SignalHandlerOptions
         from std_msgs.msg import Int32
 
         self.count = 0
         self._context = rclpy.Context()
-        rclpy.init(context=self._context, domain_id=domain_id)
+        # no rclpy signal handlers here: Ctrl-C must reach the demo as KeyboardInterrupt so that it
+        # stops every node it started (rclpy's handler would only shut this context down)
+        rclpy.init(context=self._context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self._node = rclpy.create_node("demo_progress", context=self._context)
         self._node.create_subscription(Int32, "/mixer/selected", self._on_selected, 100)
         self._executor = SingleThreadedExecutor(context=self._context)

@@ -30,6 +30,8 @@ lint: setup
 	$(VENV)/bin/ruff check improper_ros test bench
 
 bench: setup
+	mkdir -p build
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 
 paper: setup

@@ -142,11 +142,18 @@ CASES: tuple[PaperCase, ...] = (
         family="spge", env="queue", network="path4", controllers=PATH4_CONTROLLERS,
         target=(0.0, 1.0, 0.0, 0.0, 0.0), rates=(0.495,) * 4, steps=300_000, tie_break="max_weight",
         record_every=500,
-        # tuned for this case (SPGE's own knobs): a 10x larger normalised step (1.0 per update) and 500-step,
-        # gamma 0.998 rollouts, so a rollout sees queues build up; SPGEConfig.fast() stays mixed at 3e5 steps
-        extra={"spge": {"learning_rate": 0.1, "rollout_length": 500, "discount": 0.998}, "paper_cap": 2_000_000},
+        # tuned for this case (SPGE's own knobs): a 10x larger normalised step (1.0 per update), 500-step,
+        # gamma 0.998 rollouts, so a rollout sees queues build up, perturbation alpha 1.0; and common random
+        # numbers (crn): each -u rollout replays the arrivals and controller uniforms of its +u rollout, so the
+        # antithetic difference measures MER vs MW (paired std ~240 vs a 470 return gap, unpaired ~1840)
+        extra={"spge": {"learning_rate": 0.1, "rollout_length": 500, "discount": 0.998, "perturbation": 1.0},
+               "crn": True, "paper_cap": 12_000_000},
         notes="MER ties broken by MaxWeight (random ties make MER unstable here); SPGE tuned: eta 0.1, lt 500, "
-              "gamma 0.998 (SPGEConfig.fast() otherwise); the paper variant's budget is capped at 2e6 steps",
+              "gamma 0.998, alpha 1.0 (SPGEConfig.fast() otherwise); deviation: the default variant's antithetic "
+              "rollout pairs use common random numbers (same arrivals, same controller uniforms, both from empty "
+              "queues); tuning runs: seeds 0-5 reach pi(MER) = 1 in 64500-120500 steps, seeds 6 and 7 lock into "
+              "the MaxWeight corner (V is convex in pi(MER) there, so the gradient toward MER is tiny); the paper "
+              "variant's budget is capped at 1.2e7 steps",
     ),
     PaperCase(
         name="spge_two_queue_varying", title="SPGE, 2 queues, (0.3,0.6)->(0.6,0.3)->(0.49,0.49)",

@@ -44,6 +44,7 @@ class QueueEnv:
             for i, spec in enumerate(case.controllers)
         ]
         self.state_dim = self.net.num_queues
+        self.tie_break = case.tie_break
         self._state: list[int] = []
 
     def reset(self) -> list[int]:
@@ -53,6 +54,25 @@ class QueueEnv:
     def step(self, controller: int) -> tuple[float, list[int], bool]:
         reward, self._state = self.net.step(self.policies[controller](self._state))
         return reward, self._state, False
+
+    def snapshot(self) -> tuple:
+        """The arrival stream's position (generator, current block, cursor, slot, rate phase).
+
+        Restoring it replays the same arrivals, so two rollouts from reset() see common random numbers.
+        The schedulers must be deterministic (no random tie-breaks): their own draws are not rewound.
+        """
+        net = self.net
+        if self.tie_break == "random":
+            raise ValueError("common random numbers need deterministic schedulers (tie_break != random)")
+        # _arrivals is replaced, never mutated, when a block is drawn, so keeping the reference is enough
+        return (net._rng.bit_generator.state, net._arrivals, net._cursor, net.slot, net._rates.copy(),
+                net._next_phase)
+
+    def restore(self, snapshot: tuple) -> None:
+        net = self.net
+        rng_state, net._arrivals, net._cursor, net.slot, rates, net._next_phase = snapshot
+        net._rng.bit_generator.state = rng_state
+        net._rates = rates.copy()
 
 
 class ChainEnv:

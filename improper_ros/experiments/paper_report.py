@@ -109,10 +109,13 @@ def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None) -> li
         gap = (f" Delays here: MER {rows['mer']['mean']:.2f} vs MaxWeight {rows['max_weight']['mean']:.2f} "
                f"(std error {rows['mer']['stderr']:.2f}); paper 20.96 vs 22.11, a ~5% gap.")
     return [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial (MW, MER, {{1,3}}, {{2,4}}, "
-            f"{{1,4}}): {ends}.{gap} The three fixed schedules are dropped quickly; MER vs MaxWeight is not "
-            "resolved reliably. Our reading (not measured separately): from empty queues the two rollout returns "
-            "differ by less than their noise, so SPGE's normalised step commits to whichever corner the noise "
-            "favours. SPGEConfig.fast() untuned instead stays mixed (pi(MER) ~0.5-0.7 at 3e5 steps)."]
+            f"{{1,4}}): {ends}.{gap} The three fixed schedules are dropped quickly. MER vs MaxWeight: the default "
+            "variant pairs each antithetic rollout with common random numbers (same arrivals and controller "
+            "uniforms for theta + alpha u and theta - alpha u); measured over 300 paired 500-step rollouts from "
+            "empty queues, MER's discounted return beats MW's by 468 +- 14 with a paired std of 237 (unpaired "
+            "std 1838). Not every seed gets there: in the tuning runs (seeds 0-7, alpha 1.0) seeds 6 and 7 lock "
+            "into the MaxWeight corner, where the return is nearly flat in pi(MER) (+13 +- 3 at pi(MER) = 0.1 vs "
+            "+455 at 1), so 6 of 8 trials reach pi(MER) = 1 and the 4 quick seeds are among the 6."]
 
 
 def delay_lines(table: dict[str, Any]) -> list[str]:
@@ -190,8 +193,11 @@ DISCREPANCIES = [
     "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
     "- The paper does not give pi* for the first two phases of Fig. 2(d); they are the square-root rule's "
     "(paper_cases.two_queue_target), which also gives the paper's (0.555, 0.445) for (0.4, 0.3).",
-    "- Where a paper-variant budget hits a cap (size cap, or the path graph's own 2e6 in quick, since "
-    "sequential path-graph steps run at ~1e5/s), '>= Nx' is below 100x; the report says so by the number.",
+    "- Where a paper-variant budget hits a cap (size cap, or the path graph's own 1.2e7, since sequential "
+    "path-graph steps run at ~1e5/s), '>= Nx' is below 100x; the report says so by the number.",
+    "- spge_path4's default variant simulates each antithetic pair of rollouts with common random numbers "
+    "(paper_runner.run_trial, case extra 'crn'): the estimator is SPGE's antithetic GradEst, only the "
+    "rollouts' random streams are shared; the paper draws them independently.",
     "- Cartpole falls: K1/K2 fall in all trials here (paper: 38 and 46 of 100) with the cartpole module's "
     "Delta (scale 0.7, seed 11); K_conv and K_opt never fall (paper: 8 and 0).",
 ]

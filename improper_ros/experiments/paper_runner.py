@@ -97,12 +97,25 @@ def run_trial(
     state = env.reset()
     episodes, fresh = 1, True
     every = case.record_every
+    # common random numbers (a case's extra["crn"], default variant, antithetic SPGE): the -u rollouts of a
+    # direction replay the arrivals and controller uniforms of its +u rollouts, so mr(+u) - mr(-u) measures
+    # the mixtures' difference rather than arrival noise
+    crn = spge and variant == "default" and bool(case.extra.get("crn")) and learner.config.antithetic
+    cursor, group = 0, None  # next controller uniform; (env snapshot, cursor) at the +u group's start
     for t in range(steps):
-        if spge and learner.needs_reset and not fresh:
-            state = env.reset()
-            episodes += 1
+        if spge and learner.needs_reset:
+            if not fresh:
+                state = env.reset()
+                episodes += 1
+            if crn and learner.state.rollout == 0:
+                if learner.state.sign == 1:
+                    group = (env.snapshot(), cursor)
+                else:
+                    env.restore(group[0])
+                    cursor = group[1]
         probs = learner.probabilities()
-        m = sample(probs, uniforms[t])
+        m = sample(probs, uniforms[cursor])
+        cursor += 1
         reward, next_state, done = env.step(m)
         learner.observe(state, m, reward, next_state, probs, done)
         costs[t] = -reward

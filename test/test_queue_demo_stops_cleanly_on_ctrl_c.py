@@ -30,6 +30,11 @@ def processes_in_group(group: int) -> list[int]:
     return found
 
 
+def started(runs: Path) -> bool:
+    """queue_sim logs 'starting' once every node is up and the first state goes out."""
+    return any("starting" in log.read_text() for log in runs.glob("2*/logs/queue_sim.log"))
+
+
 @pytest.mark.parametrize("how", ["ctrl-c", "sigterm"])
 def test_demo_stops_every_node(tmp_path: Path, ros_domain_id: int, how: str) -> None:
     runs = tmp_path / "runs"
@@ -42,10 +47,11 @@ def test_demo_stops_every_node(tmp_path: Path, ros_domain_id: int, how: str) -> 
     )
     group = demo.pid
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline and not list(runs.glob("*/bag/*.mcap")):
+        deadline = time.monotonic() + 90
+        while time.monotonic() < deadline and not started(runs):
             time.sleep(0.5)
-        time.sleep(5.0)  # the loop is running
+        assert started(runs), "the demo's simulator never started"
+        time.sleep(3.0)  # the loop is running
         assert demo.poll() is None, demo.stderr.read().decode()
         if how == "ctrl-c":
             os.killpg(group, signal.SIGINT)
@@ -60,5 +66,5 @@ def test_demo_stops_every_node(tmp_path: Path, ros_domain_id: int, how: str) -> 
     while processes_in_group(group) and time.monotonic() < deadline:
         time.sleep(0.2)
     assert processes_in_group(group) == [], "node processes outlived the demo"
-    info = bag_info(next(runs.glob("*/bag")))
+    info = bag_info(next(runs.glob("2*/bag")))
     assert info["topics"]["/mixer/selected"]["count"] > 100

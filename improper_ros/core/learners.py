@@ -16,7 +16,8 @@ from improper_ros.core.learner import Learner
 LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 
 _SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
-_ACIL_FIELDS = (
+# the ACILConfig fields a settings mapping may carry (all but algorithm and theta_init)
+ACIL_FIELDS = (
     "variant",
     "actor_step_size",
     "critic_step_size",
@@ -33,7 +34,7 @@ _ACIL_FIELDS = (
 
 def acil_config(algorithm: str, settings: Mapping[str, Any]) -> ACILConfig:
     """ACILConfig from settings; with variant=paper, unset fields take the paper's values."""
-    chosen = {k: settings[k] for k in _ACIL_FIELDS if settings.get(k) is not None}
+    chosen = {k: settings[k] for k in ACIL_FIELDS if settings.get(k) is not None}
     theta = settings.get("theta_init")
     chosen["theta_init"] = list(theta) if theta else None
     base = ACILConfig.paper if chosen.get("variant") == "paper" else ACILConfig

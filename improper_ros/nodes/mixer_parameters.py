@@ -29,18 +29,11 @@ from rclpy.node import Node
 
 from improper_ros.core.acil import ACILConfig
 from improper_ros.core.baselines import check_probabilities
-from improper_ros.core.learners import LEARNER_ALGORITHMS, acil_config, make_learner
+from improper_ros.core.learners import ACIL_FIELDS, LEARNER_ALGORITHMS, acil_config, make_learner
 
+# learner parameters changeable at run time: the ACIL fields except the critic's shape (read-only)
 LEARNER_PARAMETERS = (
-    "variant",
-    "actor_step_size",
-    "critic_step_size",
-    "fisher_regularization",
-    "discount",
-    "actor_batch",
-    "critic_batch",
-    "critic_iterations",
-    "min_gain",
+    *(name for name in ACIL_FIELDS if name not in ("features", "feature_scale")),
     "theta_init",
     "exp3_learning_rate",
     "exp3_exploration",

@@ -25,13 +25,12 @@ commands are ignored, and with `exit_when_done` the process exits.
 from __future__ import annotations
 
 import math
+import time
 from typing import Any
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -41,6 +40,7 @@ from std_msgs.msg import Bool, Float64
 from std_srvs.srv import Trigger
 
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 
 # lock-step: every command must produce exactly one step, so nothing may be dropped
@@ -122,6 +122,7 @@ class CartpoleSimNode(Node):
         self.started = False
         self.finished = False
         self.final_published = False
+        self.finished_at = 0.0
         self.resends = 0
         self.stop_after = int(p("stop_after"))
 
@@ -211,6 +212,15 @@ class CartpoleSimNode(Node):
         self._final_timer.cancel()
         self._publish_state()
         self.final_published = True
+        self.finished_at = time.monotonic()
+
+    def done(self) -> bool:
+        """Ready to exit: the last state went out half a second ago, so every subscriber has it."""
+        return (
+            self.final_published
+            and self.get_parameter("exit_when_done").value
+            and time.monotonic() - self.finished_at > 0.5
+        )
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         self.state = self.env.reset()
@@ -227,26 +237,7 @@ class CartpoleSimNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = CartpoleSimNode()
-        executor = SingleThreadedExecutor()
-        executor.add_node(node)
-        finished_at = None
-        while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
-            if node.final_published and node.get_parameter("exit_when_done").value:
-                # linger so the last step's messages reach every subscriber
-                finished_at = finished_at or node.get_clock().now()
-                if (node.get_clock().now() - finished_at).nanoseconds > 0.5e9:
-                    break
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+    run_node(CartpoleSimNode, args, done=CartpoleSimNode.done)
 
 
 if __name__ == "__main__":

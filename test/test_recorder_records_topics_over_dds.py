@@ -1,4 +1,4 @@
-"""The recorder node records real DDS traffic; SIGTERM closes the bag, SIGKILL loses <= ~1 s."""
+"""The recorder node records real DDS traffic; SIGTERM or a double Ctrl-C closes the bag, SIGKILL loses <= ~1 s."""
 
 from __future__ import annotations
 
@@ -80,6 +80,9 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     publisher = subprocess.Popen([sys.executable, "-c", PUBLISHER], env=ros_env)
     closed = _start_recorder(ros_env, tmp_path / "closed", "mcap")
     killed = _start_recorder(ros_env, tmp_path / "killed", "mcap")
+    # Ctrl-C reaches a whole process group, then a supervisor forwards its own SIGINT: this used to
+    # raise KeyboardInterrupt inside the bag's close and leave it without a footer
+    interrupted = _start_recorder(ros_env, tmp_path / "interrupted", "mcap")
     stop = threading.Event()
     result: dict = {}
     in_process = threading.Thread(
@@ -94,12 +97,16 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
         killed_at_ns = time.time_ns()
         killed.send_signal(signal.SIGKILL)
         closed.send_signal(signal.SIGTERM)
+        for _ in range(100):  # a burst that spans the whole shutdown
+            interrupted.send_signal(signal.SIGINT)
+            time.sleep(0.003)
         stop.set()
         assert closed.wait(timeout=15) == 0, closed.stderr.read()
+        assert interrupted.wait(timeout=15) == 0, interrupted.stderr.read()
         killed.wait(timeout=15)
         in_process.join(timeout=15)
     finally:
-        for process in (publisher, closed, killed):
+        for process in (publisher, closed, killed, interrupted):
             if process.poll() is None:
                 process.kill()
                 process.wait()
@@ -112,6 +119,10 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     states = [m.message for m in messages if m.topic == "/state"]
     assert states and list(states[0].name) == ["q0", "q1"]
     assert (tmp_path / "closed" / "metadata.yaml").read_text().count("reliability: reliable") == 2
+
+    # a burst of SIGINTs: the same complete bag (read_messages raises on a missing footer)
+    assert (tmp_path / "interrupted" / "metadata.yaml").exists()
+    _assert_consecutive([m.message.data for m in read_messages(tmp_path / "interrupted", ["counter"])])
 
     # SIGKILL: no footer, no metadata.yaml; salvaged messages end at most ~1 s before the kill.
     salvaged = []

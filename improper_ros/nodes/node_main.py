@@ -1,9 +1,17 @@
 """One `main()` for every node: init, build, spin, shut down cleanly.
 
-ros2/demos style (KeyboardInterrupt and ExternalShutdownException end the
-spin; destroy_node and try_shutdown in finally), plus what every node here
-needs: a node whose parameters are invalid exits with the reason and code 2
-instead of a traceback.
+ros2/demos style (the spin ends on SIGINT/SIGTERM or ExternalShutdownException;
+destroy_node and try_shutdown in finally), plus what every node here needs:
+
+- a node whose parameters are invalid exits with the reason and code 2
+  instead of a traceback;
+- SIGINT and SIGTERM only *request* a stop. rclpy's own handlers chain to
+  Python's KeyboardInterrupt, which can land anywhere: inside a callback that
+  is writing a bag chunk, or inside the shutdown itself when Ctrl-C reaches a
+  process group and a supervisor then forwards a second SIGINT. Measured:
+  two SIGINTs 0 ms apart left the recorder's MCAP without its footer. With a
+  flag-setting handler the spin loop ends between callbacks and the clean-up
+  (checkpoint, bag footer) always runs to the end.
 
 The executor is the SingleThreadedExecutor. rclpy's experimental
 EventsExecutor would avoid rebuilding the wait set per callback, but in the
@@ -14,13 +22,39 @@ ignores SIGINT; IMPROPER_ROS_EXECUTOR=events selects it for experiments.
 from __future__ import annotations
 
 import os
+import signal
 import sys
+import threading
 from collections.abc import Callable
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
+
+
+def install_stop_request() -> threading.Event:
+    """SIGINT/SIGTERM set the returned event (again and again) instead of raising."""
+    stop = threading.Event()
+
+    def request_stop(signum: int, frame: object) -> None:
+        # set() from another thread: the handler may interrupt this thread inside stop.wait()
+        # while it holds the event's (non-reentrant) lock
+        threading.Thread(target=stop.set, daemon=True).start()
+
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, request_stop)
+    return stop
+
+
+def ignore_stop_signals() -> None:
+    """For a process that is exiting: Python's finalisation resets handlers it installed to SIG_DFL
+    (a late SIGINT would then kill the process with -2), but leaves SIG_IGN alone."""
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
 
 
 def make_executor():
@@ -42,7 +76,8 @@ def run_node(
     done: Callable[[Node], bool] | None = None,
 ) -> None:
     """Spin make_node() until shutdown, or until done(node) is true (a simulator that finished)."""
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = install_stop_request()
     try:
         node = make_node()
     except ValueError as error:
@@ -52,12 +87,13 @@ def run_node(
     executor = make_executor()
     executor.add_node(node)
     try:
-        while rclpy.ok() and not (done is not None and done(node)):
+        # the 0.1 s wait bounds how long a stop request waits for the loop to notice it
+        while not stop.is_set() and rclpy.ok() and not (done is not None and done(node)):
             executor.spin_once(timeout_sec=0.1)
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except RCLError:
-        # a signal can invalidate the context while the executor builds its wait set: that is a shutdown
+        # an external shutdown can invalidate the context while the executor builds its wait set
         if rclpy.ok():
             raise
     finally:
@@ -66,3 +102,5 @@ def run_node(
         executor.shutdown()
         node.destroy_node()
         rclpy.try_shutdown()
+        if stop.is_set():
+            ignore_stop_signals()

@@ -35,6 +35,7 @@ from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
 from improper_ros.bag.reader import bag_info, read_raw
+from improper_ros.nodes.node_main import ignore_stop_signals, install_stop_request
 from improper_ros.nodes.recorder_node import message_class
 
 REPLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -169,17 +170,20 @@ def play(
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    stop = install_stop_request()  # SIGINT ends play() between messages; see node_main
     node = None
     try:
         node = ReplayNode()
-        node.play()
-    except (KeyboardInterrupt, ExternalShutdownException):
+        node.play(stop)
+    except ExternalShutdownException:
         pass
     finally:
         if node is not None:
             node.destroy_node()
         rclpy.try_shutdown()
+        if stop.is_set():
+            ignore_stop_signals()
 
 
 if __name__ == "__main__":

@@ -176,6 +176,10 @@ class RecorderNode(Node):
                 self._recorded[name] = None  # do not retry every period
                 continue
             offered = [info.qos_profile for info in self.get_publishers_info_by_topic(name)]
+            if not offered:
+                # only subscribers known so far (another recorder, a controller waiting for state): the
+                # offered QoS that metadata.yaml stores, and the subscription adapts to, is unknown yet
+                continue
             with self._lock:
                 self.bag.add_topic(name, msgtype, offered_qos_yaml(offered))
             self._recorded[name] = self.create_subscription(

@@ -62,7 +62,10 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
         processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}"], domain_id,
                                      logs / "mixer.log", "mixer"))
         time.sleep(2.0)  # let the recorder discover every topic before the first state
-        sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}"],
+        # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
+        # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
+        sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
+                                             "-p", "min_subscribers:=4"],
                           domain_id, logs / "queue_sim.log", "queue_sim")
         processes.append(sim)
         started = time.monotonic()

@@ -29,6 +29,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.policies.lqr import (
@@ -89,7 +90,8 @@ class LqrControllerNode(Node):
         self.add_on_set_parameters_callback(self._on_set_parameters)
         name = self.get_parameter("controller_name").value
         self.command_pub = self.create_publisher(Float64, f"controllers/{name}/command", RELIABLE)
-        self.create_subscription(JointState, "state", self._on_state, RELIABLE)
+        # answered on node_main's lean loop (see hot_path); gain changes run under the same lock
+        self.create_subscription(JointState, "state", self._on_state, RELIABLE, callback_group=enable_hot_path(self))
         self.last_stamp: tuple[int, int] | None = None
         self.answered = 0
         self.get_logger().info(f"K = {np.array2string(self.controller.gain, precision=4)}")

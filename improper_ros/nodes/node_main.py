@@ -13,10 +13,14 @@ destroy_node and try_shutdown in finally), plus what every node here needs:
   flag-setting handler the spin loop ends between callbacks and the clean-up
   (checkpoint, bag footer) always runs to the end.
 
-The executor is the SingleThreadedExecutor. rclpy's experimental
-EventsExecutor would avoid rebuilding the wait set per callback, but in the
-Jazzy wheels measured here it spins at full CPU without running callbacks and
-ignores SIGINT; IMPROPER_ROS_EXECUTOR=events selects it for experiments.
+The executor is the SingleThreadedExecutor. A node that sets `hot_path`
+(hot_path.enable_hot_path: the mixer and the base controllers) has its
+per-tick subscriptions served by hot_path.HotPathLoop on the main thread and
+everything else by the executor on a background thread, under one lock.
+rclpy's experimental EventsExecutor would avoid rebuilding the wait set per
+callback too, but in the Jazzy wheels measured here it spins at full CPU
+without running callbacks and ignores SIGINT; IMPROPER_ROS_EXECUTOR=events
+selects it for experiments.
 """
 
 from __future__ import annotations
@@ -32,6 +36,8 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+
+from improper_ros.nodes.hot_path import ColdPathThread, HotPathGroup, HotPathLoop
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -86,10 +92,20 @@ def run_node(
         sys.exit(2)
     executor = make_executor()
     executor.add_node(node)
+    spin_once, cold_path = executor.spin_once, None
+    group = getattr(node, "hot_path", None)
+    if isinstance(group, HotPathGroup):
+        # per-tick subscriptions on this thread, everything else on a background one (see hot_path)
+        hot_path = HotPathLoop(node, group, node.callback_lock)
+        cold_path = ColdPathThread(executor, node.callback_lock)
+        cold_path.start()
+        spin_once = hot_path.spin_once
     try:
         # the 0.1 s wait bounds how long a stop request waits for the loop to notice it
         while not stop.is_set() and rclpy.ok() and not (done is not None and done(node)):
-            executor.spin_once(timeout_sec=0.1)
+            spin_once(timeout_sec=0.1)
+            if cold_path is not None and cold_path.error is not None:
+                raise cold_path.error
     except ExternalShutdownException:
         pass
     except RCLError:
@@ -97,6 +113,9 @@ def run_node(
         if rclpy.ok():
             raise
     finally:
+        if cold_path is not None:
+            cold_path.stop()
+            hot_path.destroy()
         if before_destroy is not None:
             before_destroy(node)
         executor.shutdown()

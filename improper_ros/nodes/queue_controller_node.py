@@ -15,6 +15,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
 from improper_ros.envs.queues import NETWORKS
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
 
@@ -33,7 +34,8 @@ class QueueControllerNode(Node):
         p = lambda name: self.get_parameter(name).value  # noqa: E731
         self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
         self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RELIABLE)
-        self.create_subscription(JointState, "state", self._on_state, RELIABLE)
+        # answered on node_main's lean loop: the state -> answer path is every tick's critical path
+        self.create_subscription(JointState, "state", self._on_state, RELIABLE, callback_group=enable_hot_path(self))
         self.last_stamp: tuple[int, int] | None = None
 
     def _on_state(self, msg: JointState) -> None:

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib
 import math
+from array import array
 from collections.abc import Sequence
 from typing import Any
 
@@ -36,12 +37,12 @@ def import_message_type(name: str) -> type:
 def state_to_array(msg: Any, expected_size: int = 0) -> np.ndarray:
     """JointState -> [positions..., velocities...]; Float64MultiArray -> data."""
     if hasattr(msg, "position"):
-        values = list(msg.position) + list(msg.velocity)
+        # rosidl hands float64[] fields over as array('d'): numpy reads them as buffers
+        state = np.concatenate((np.asarray(msg.position, dtype=float), np.asarray(msg.velocity, dtype=float)))
     elif hasattr(msg, "data"):
-        values = list(msg.data)
+        state = np.asarray(msg.data, dtype=float)
     else:
         raise InputRejected(f"unsupported state type {type(msg).__name__}")
-    state = np.asarray(values, dtype=float)
     if state.size == 0:
         raise InputRejected("empty state")
     if expected_size and state.size != expected_size:
@@ -58,6 +59,7 @@ def check_reward(value: float) -> float:
 
 
 _SCALAR_TYPES = ("Float64", "Float32", "Int8", "Int16", "Int32", "Int64", "UInt8", "UInt16", "UInt32", "UInt64")
+_SCALAR_NAMES = frozenset(f"std_msgs/msg/{t}" for t in _SCALAR_TYPES)
 _ARRAY_TYPES = tuple(f"{t}MultiArray" for t in _SCALAR_TYPES)
 _TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
 # the command types whose numbers command_limits applies to; any other type is forwarded untouched
@@ -113,6 +115,11 @@ def _set(msg: Any, path: str, value: Any) -> None:
 def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
     """Reject non-finite numeric commands (and arrays of another size than `size`, when set);
     clamp to limits = [low, high] (all numeric fields) if given. Other types pass untouched."""
+    data = getattr(msg, "data", None)
+    if not limits and type(data) in (int, float) and type_name(msg) in _SCALAR_NAMES:
+        if not math.isfinite(data):
+            raise InputRejected("command field data holds NaN or inf")
+        return msg  # std_msgs scalar, no limits: the whole check is one isfinite
     fields = numeric_fields(msg)
     if size and fields == ["data"] and not isinstance(msg.data, int | float) and len(msg.data) != size:
         raise InputRejected(f"command has {len(msg.data)} values, expected {size}")
@@ -139,7 +146,25 @@ def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
 
 def labelled_array(values: Sequence[float], labels: Sequence[str]) -> Float64MultiArray:
     """Float64MultiArray whose single dimension's label is the comma-joined names."""
-    msg = Float64MultiArray()
-    msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(values), stride=len(values))]
-    msg.data = [float(v) for v in values]
-    return msg
+    return LabelledArray().fill(values, labels)
+
+
+class LabelledArray:
+    """One labelled_array message, re-filled per publish (the mixer sends two per tick).
+
+    The layout is rebuilt only when the labels change, and the data goes in
+    as array('d'), which rosidl copies as a buffer; a Python list is
+    range-checked element by element.
+    """
+
+    def __init__(self) -> None:
+        self.msg = Float64MultiArray()
+        self._labels: tuple[str, ...] | None = None
+
+    def fill(self, values: Sequence[float], labels: Sequence[str]) -> Float64MultiArray:
+        labels = tuple(labels)
+        if labels != self._labels or len(values) != self.msg.layout.dim[0].size:
+            self.msg.layout.dim = [MultiArrayDimension(label=",".join(labels), size=len(values), stride=len(values))]
+            self._labels = labels
+        self.msg.data = array("d", values)
+        return self.msg

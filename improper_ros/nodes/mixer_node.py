@@ -35,8 +35,10 @@ from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_
 from improper_ros.core.learners import acil_config, make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore, theta_of
 from improper_ros.core.mixture import softmax
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.message_adapters import (
     InputRejected,
+    LabelledArray,
     check_command,
     check_limits,
     check_reward,
@@ -71,6 +73,8 @@ DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
 class MixerNode(Node):
     def __init__(self) -> None:
         super().__init__("mixer")
+        # state, answers, reward and done are served by node_main's lean loop; the rest by the executor
+        self.hot_path = enable_hot_path(self)
         declare_mixer_parameters(self)
         try:
             # start-up values (YAML, -p) get the same checks as run-time changes
@@ -102,6 +106,9 @@ class MixerNode(Node):
         self.last_rejection = ""
         self.saved_at_tick = 0
         self.restored_from: dict | None = self._load_checkpoint()
+        self._cache_tick_parameters()
+        # re-filled for every tick instead of rebuilt (layout, list validation): see LabelledArray
+        self.probabilities_msg, self.learning_msg, self.selected_msg = LabelledArray(), LabelledArray(), Int32()
 
         self.probabilities_pub = self.create_publisher(Float64MultiArray, "mixer/probabilities", LEARNING_QOS)
         self.selected_pub = self.create_publisher(Int32, "mixer/selected", LEARNING_QOS)
@@ -113,9 +120,10 @@ class MixerNode(Node):
         self.command_subscriptions: dict[str, Any] = {}
         self.lock_subscriptions: dict[str, Any] = {}
         self.state_subscribed = False
-        self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS)
+        self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS, callback_group=self.hot_path)
         if self._p("done_topic"):
-            self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS)
+            self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS,
+                                     callback_group=self.hot_path)
         self._sync_locks()
         self.create_service(Trigger, "~/save", self._on_save)
         self.create_service(Trigger, "~/reset", self._on_reset)
@@ -156,7 +164,8 @@ class MixerNode(Node):
         if not self.state_subscribed:
             state_type = self._graph_type("state_type", ["state"])
             if state_type is not None:
-                self.create_subscription(state_type, "state", self._on_state, COMMAND_QOS)
+                self.create_subscription(state_type, "state", self._on_state, COMMAND_QOS,
+                                         callback_group=self.hot_path)
                 self.state_subscribed = True
         if self.command_type is None:
             self.command_type = self._graph_type("command_type", [self._command_topic(n) for n in self.controllers])
@@ -184,6 +193,7 @@ class MixerNode(Node):
                     self._command_topic(name),
                     lambda msg, name=name: self._on_command(name, msg),
                     COMMAND_QOS,
+                    callback_group=self.hot_path,
                 )
 
     def _sync_locks(self) -> None:
@@ -209,9 +219,18 @@ class MixerNode(Node):
             return SetParametersResult(successful=False, reason=str(error))
         return SetParametersResult(successful=True)
 
+    def _cache_tick_parameters(self) -> None:
+        """Parameters read on every message, as attributes: get_parameter costs about 1 us each."""
+        self.state_limits = limits_of(self._p("state_limits"))
+        self.command_limits = limits_of(self._p("command_limits"))
+        self.reward_limits = limits_of(self._p("reward_limits"))
+        self.command_size = int(self._p("command_size"))
+        self.checkpoint_period = int(self._p("checkpoint_period"))
+
     def _apply_parameters(self, parameters: list) -> None:
         names = {p.name for p in parameters}
         core = self.core
+        self._cache_tick_parameters()
         core.command_timeout = float(self._p("command_timeout"))
         core.controller_timeouts = parse_controller_timeouts(self._p("controller_timeouts"))
         core.fallback_controller = self._p("fallback_controller")
@@ -256,8 +275,9 @@ class MixerNode(Node):
 
     # --- inputs -------------------------------------------------------------
     def _now(self) -> float:
-        clock = self.steady if self.lockstep else self.get_clock()
-        return clock.now().nanoseconds * 1e-9
+        if self.lockstep:
+            return time.monotonic()  # what self.steady reads (CLOCK_MONOTONIC), minus a Time object per call
+        return self.get_clock().now().nanoseconds * 1e-9
 
     def _reject(self, kind: str, error: Exception) -> None:
         self.rejected[kind] += 1
@@ -282,7 +302,7 @@ class MixerNode(Node):
     def _on_state(self, msg: Any) -> None:
         try:
             state = state_to_array(msg, self.state_size)
-            check_limits(state, limits_of(self._p("state_limits")), "state")
+            check_limits(state, self.state_limits, "state")
         except InputRejected as error:
             self._reject("state", error)
             return
@@ -298,9 +318,9 @@ class MixerNode(Node):
         if name not in self.core.controllers:
             return  # a callback already queued for a controller just removed
         try:
-            limits = limits_of(self._p("command_limits"))
+            limits = self.command_limits
             before = repr(msg) if limits else ""
-            check_command(msg, limits, int(self._p("command_size")))
+            check_command(msg, limits, self.command_size)
         except InputRejected as error:
             self._reject("command", error)
             return
@@ -311,7 +331,8 @@ class MixerNode(Node):
     def _on_reward(self, msg: Float64) -> None:
         try:
             reward = check_reward(msg.data)
-            check_limits(np.array([reward]), limits_of(self._p("reward_limits")), "reward")
+            if len(self.reward_limits) == 2:
+                check_limits(np.array([reward]), self.reward_limits, "reward")
         except InputRejected as error:
             self._reject("reward", error)
             return
@@ -333,15 +354,17 @@ class MixerNode(Node):
         if decision is None or self.command_pub is None:
             return
         self.command_pub.publish(decision.command)
-        self.selected_pub.publish(Int32(data=int(decision.controller)))
-        self.probabilities_pub.publish(labelled_array(decision.probs_used, self.controllers))
-        self.learning_pub.publish(labelled_array(*learning_vector(self.core)))
+        self.selected_msg.data = int(decision.controller)
+        self.selected_pub.publish(self.selected_msg)
+        self.probabilities_pub.publish(self.probabilities_msg.fill(decision.probs_used, self.controllers))
+        self.learning_pub.publish(self.learning_msg.fill(*learning_vector(self.core)))
 
     def _checkpoint_if_due(self) -> None:
         """Every checkpoint_period ticks (counted, not sampled: a silent tick cannot skip a save)."""
-        if self.core.counters.ticks - self.saved_at_tick >= int(self._p("checkpoint_period")):
+        if self.core.counters.ticks - self.saved_at_tick >= self.checkpoint_period:
             self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), self.controllers))
-            self.save_checkpoint()
+            if not self.save_checkpoint():
+                self.saved_at_tick = self.core.counters.ticks  # no file configured: the mixture was still due
 
     def _publish_diagnostics(self) -> None:
         extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}

@@ -1,5 +1,8 @@
 """State -> command latency and lock-step loop rate: bare relay vs the mixer with M=2 and M=8.
 
+A fourth graph, relay_m2, relays one of two answering controllers: the same
+process load as mixer_m2 (see CONFIGS).
+
 Each graph runs as real processes on its own ROS domain: M queue controllers
 (serve:0, one Int32 answer per state) and either `relay_node` (forwards
 controller 0) or the mixer (samples among the M, forwards the chosen
@@ -81,7 +84,8 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
             domain_id,
             log_dir / "mixer.log",
         )
-    return Graph(f"{kind}_m{controllers}" if kind == "mixer" else kind, [*processes, target], target)
+    label = f"{kind}_m{controllers}" if kind == "mixer" or controllers > 1 else kind
+    return Graph(label, [*processes, target], target)
 
 
 @dataclass
@@ -207,7 +211,11 @@ def measure(
     }
 
 
-CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8))
+# relay_m2 relays controller 0 while a second controller answers every state too: the mixer_m2
+# graph's process load, so mixer_m2/relay_m2 is the mixer's own cost. The issue's targets are
+# against `relay` (one controller), which also saves the second controller's CPU on 2 cores.
+CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8), ("relay_m2", "relay", 2))
+RATIOS = (("mixer_m2", "relay"), ("mixer_m8", "relay"), ("mixer_m2", "relay_m2"))
 TARGETS = {"p50_us": 1.15, "p99_us": 1.3}  # mixer/relay ceilings; loop rate floor below
 LOOP_TARGET = 0.85
 RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz")
@@ -219,9 +227,8 @@ def run_latency(rate: float, seconds: float, loop_seconds: float, log_dir: Path)
     for i, (label, kind, m) in enumerate(CONFIGS):
         (log_dir / label).mkdir(exist_ok=True)
         results[label] = measure(kind, m, DOMAIN_BASE + i, rate, seconds, loop_seconds, log_dir / label)
-    relay = results["relay"]
     results["ratios"] = {
-        f"{label}/relay": {key: results[label][key] / relay[key] for key in RATIO_KEYS} for label, _, _ in CONFIGS[1:]
+        f"{a}/{b}": {key: results[a][key] / results[b][key] for key in RATIO_KEYS} for a, b in RATIOS
     }
     results["settings"] = {"rate_hz": rate, "seconds": seconds, "loop_seconds": loop_seconds, "cpus": os.cpu_count()}
     return results

@@ -177,20 +177,22 @@ class ACIL:
     ) -> None:
         self._rows.append((state, controller, reward, next_state, probs_used, done))
         self.steps += 1
+        critic = self.phase == "critic"
+        if len(self._rows) != (self.config.critic_batch if critic else self.config.actor_batch):
+            return
         # Extreme inputs may overflow inside a batch step; the steps' own guards (critic reset,
         # actor step skipped) decide what to do with a non-finite result, so numpy need not warn.
         with np.errstate(over="ignore", invalid="ignore"):
-            if self.phase == "critic":
-                if len(self._rows) == self.config.critic_batch:
-                    self._critic_step()
-            elif len(self._rows) == self.config.actor_batch:
+            if critic:
+                self._critic_step()
+            else:
                 self._actor_step()
 
     # --- the two updates --------------------------------------------------
     def _td_errors(self, rows: list[tuple] | None = None) -> tuple[np.ndarray, np.ndarray]:
         states, _, rewards, next_states, _, dones = zip(*(self._rows if rows is None else rows), strict=True)
-        phi = self._phi(np.asarray(states, dtype=float))
-        phi_next = self._phi(np.asarray(next_states, dtype=float))
+        both = self._phi(np.asarray(states + next_states, dtype=float))  # one feature call for s and s'
+        phi, phi_next = both[: len(states)], both[len(states) :]
         bootstrap = self.config.discount * (1.0 - np.asarray(dones, dtype=float))
         td = np.asarray(rewards, dtype=float) + bootstrap * (phi_next @ self.w) - phi @ self.w
         return td, phi
@@ -219,7 +221,7 @@ class ACIL:
         rows = self._cycle + self._rows if self.config.variant == "robust" else self._rows
         td, _ = self._td_errors(rows)
         probs = self._probs
-        psi = np.stack([-(probs if p is None else np.asarray(p, dtype=float)) for _, _, _, _, p, _ in rows])
+        psi = -np.array([probs if p is None else p for _, _, _, _, p, _ in rows], dtype=float)
         psi[np.arange(len(rows)), [row[1] for row in rows]] += 1.0
         self.last_td_scale = float(np.std(td))
         if self.config.variant == "robust":

@@ -42,9 +42,11 @@ def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) ->
             return np.hstack([x, np.ones((x.shape[0], 1))])
         return bias
     if kind == "quadratic":
+        rows, cols = np.triu_indices(state_dim)  # once, not per batch
+
         def quadratic(states: np.ndarray) -> np.ndarray:
             x = np.asarray(states, dtype=float) / scale_arr
-            return np.hstack([_upper_triangle(x), x, np.ones((x.shape[0], 1))])
+            return np.hstack([x[:, rows] * x[:, cols], x, np.ones((x.shape[0], 1))])
         return quadratic
     raise ValueError(f"unknown features {kind!r}; expected one of {', '.join(FEATURE_KINDS)}")
 

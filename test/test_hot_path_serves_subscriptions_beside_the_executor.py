@@ -1,5 +1,6 @@
 """HotPathLoop serves its group's subscriptions on the calling thread; the executor serves the rest
-on ColdPathThread; their callbacks never overlap; subscriptions come and go while it waits."""
+on ColdPathThread; their callbacks never overlap; subscriptions come and go while it waits; the
+group's poll runs on the hot path; unclaimed, a plain executor serves the group."""
 
 from __future__ import annotations
 
@@ -33,6 +34,8 @@ class Probe(Node):
         self.cold_calls = 0
         self.create_subscription(Int32, "hot", lambda m: self._hot("hot", m), RELIABLE, callback_group=self.group)
         self.create_timer(0.002, self._cold)
+        self.poll_threads: list[int] = []
+        self.group.set_poll(lambda: self.poll_threads.append(threading.get_ident()), 0.01)
 
     def _enter(self) -> None:
         if self.busy:
@@ -79,6 +82,7 @@ def test_hot_and_cold_paths(ros_domain_id: int) -> None:
         assert probe.cold_calls > 0, "the executor's timer never ran on the cold path"
         assert probe.overlaps == 0, "a hot and a cold callback ran at the same time"
         assert cold.error is None
+        assert probe.poll_threads and set(probe.poll_threads) == {threading.get_ident()}, "poll not on the hot path"
 
         # added while the loop waits: creating it wakes the wait (long before its 5 s timeout)
         def add_late() -> None:
@@ -120,3 +124,29 @@ def test_hot_and_cold_paths(ros_domain_id: int) -> None:
         talker.destroy_node()
         context.try_shutdown()
     assert cold.error is None and not cold.is_alive()
+
+
+def test_unclaimed_group_is_served_by_a_plain_executor(ros_domain_id: int) -> None:
+    context = Context()
+    rclpy.init(context=context, domain_id=ros_domain_id)
+    probe = Probe(context)
+    talker = Node("hot_path_talker", context=context)
+    hot_pub = talker.create_publisher(Int32, "hot", RELIABLE)
+    executor = SingleThreadedExecutor(context=context)
+    executor.add_node(probe)
+    try:
+        deadline = time.monotonic() + 10
+        while hot_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        for i in range(20):
+            hot_pub.publish(Int32(data=i))
+        deadline = time.monotonic() + 10
+        while len(probe.received["hot"]) < 20 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.1)
+        assert probe.received["hot"] == list(range(20))
+        assert probe.poll_threads == [], "set_poll is the claimed loop's job; unclaimed, the node's own timer polls"
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        talker.destroy_node()
+        context.try_shutdown()

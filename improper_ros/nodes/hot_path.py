@@ -9,22 +9,25 @@ loop rate (measured: 65 us of Python work per tick against a loop period of
 about 700 us).
 
 Here the subscriptions a node puts in its `HotPathGroup` are never seen by
-the executor (the group's `can_execute` is False). `HotPathLoop.spin_once`
-waits on just those subscriptions and calls their callbacks directly, one
-message per ready subscription per wait, as the executor does. The executor
-serves everything else on a background thread (`ColdPathThread`); a lock
-shared by both means callbacks still never run concurrently, so node code
-stays single-threaded in effect.
+the executor once a HotPathLoop has claimed the group (`can_execute` is
+then False). `HotPathLoop.spin_once` waits on just those subscriptions and
+calls their callbacks directly, one message per ready subscription per
+wait, as the executor does. The executor serves everything else on a
+background thread (`ColdPathThread`); a lock shared by both means callbacks
+still never run concurrently, so node code stays single-threaded in effect.
+Unclaimed (the node spun by any rclpy executor) the group is an ordinary
+mutually exclusive one.
 """
 
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Callable
 from contextlib import ExitStack
 from typing import Any
 
-from rclpy.callback_groups import CallbackGroup
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
 from rclpy.exceptions import InvalidHandle
 from rclpy.executors import (
     ConditionReachedException,
@@ -39,12 +42,26 @@ from rclpy.node import Node
 from rclpy.subscription import Subscription
 
 
-class HotPathGroup(CallbackGroup):
-    """Subscriptions served by a HotPathLoop, never by an rclpy executor."""
+class HotPathGroup(MutuallyExclusiveCallbackGroup):
+    """Entities served by a HotPathLoop once one claims the group; until then (a node spun by a
+    plain rclpy executor, e.g. in someone else's script) an ordinary mutually exclusive group."""
 
     def __init__(self) -> None:
         super().__init__()
+        self.claimed = False
         self.on_change: Callable[[], None] | None = None  # the loop's wake-up
+        self.poll: Callable[[], None] | None = None
+        self.poll_period = 0.0
+
+    def set_poll(self, poll: Callable[[], None], period: float) -> None:
+        """Once claimed, run poll() on the hot path at least every `period` s.
+
+        The node also keeps an rclpy timer in this group for the unclaimed
+        case. Claimed, that timer is never waited on: on the cold thread the
+        Python-heavy executor would hold the GIL for ~0.1-0.2 ms each time it
+        fires, late for whatever message the hot path was woken for.
+        """
+        self.poll, self.poll_period = poll, period
 
     def add_entity(self, entity: Any) -> None:
         super().add_entity(entity)
@@ -52,13 +69,10 @@ class HotPathGroup(CallbackGroup):
             self.on_change()  # a controller added at run time is waited on at once, not after a timeout
 
     def can_execute(self, entity: Any) -> bool:
-        return False
+        return not self.claimed and super().can_execute(entity)
 
     def beginning_execution(self, entity: Any) -> bool:
-        return False
-
-    def ending_execution(self, entity: Any) -> None:
-        pass
+        return not self.claimed and super().beginning_execution(entity)
 
 
 def enable_hot_path(node: Node) -> HotPathGroup:
@@ -78,7 +92,9 @@ class HotPathLoop:
         # lets another thread end a wait early (a subscription was added, or shutdown)
         self.wake = GuardCondition(callback=None, callback_group=None, context=node.context)
         group.on_change = self.wake.trigger
+        group.claimed = True
         self._cached: tuple[tuple[Subscription, ...], Any] | None = None
+        self._next_poll = 0.0
 
     def _wait_set(self, subscriptions: tuple[Subscription, ...]) -> Any:
         if self._cached is None or self._cached[0] != subscriptions:
@@ -104,11 +120,18 @@ class HotPathLoop:
             for subscription in live:
                 wait_set.add_subscription(subscription.handle)
             wait_set.add_guard_condition(self.wake.handle)
+            if self.group.poll is not None:
+                # never sleep past the next poll
+                timeout_sec = max(0.0, min(timeout_sec, self._next_poll - time.monotonic()))
             wait_set.wait(int(timeout_sec * 1e9))
             ready = set(wait_set.get_ready_entities("subscription"))
             ready_subscriptions = [s for s in live if s.handle.pointer in ready]
         for subscription in ready_subscriptions:
             self._take_and_call(subscription)
+        if self.group.poll is not None and time.monotonic() >= self._next_poll:
+            self._next_poll = time.monotonic() + self.group.poll_period
+            with self.lock:
+                self.group.poll()
 
     def _take_and_call(self, subscription: Subscription) -> None:
         try:
@@ -126,6 +149,7 @@ class HotPathLoop:
 
     def destroy(self) -> None:
         self.group.on_change = None
+        self.group.claimed = False
         self.wake.destroy()
 
 
@@ -143,7 +167,9 @@ class ColdPathThread(threading.Thread):
         try:
             while not self._stopping.is_set():
                 try:
-                    handler, _, _ = self.executor.wait_for_ready_callbacks(timeout_sec=0.1)
+                    # no timeout: each timed-out wait would build a new generator and Timer under the GIL;
+                    # stop() wakes the wait through executor.shutdown()
+                    handler, _, _ = self.executor.wait_for_ready_callbacks()
                 except (TimeoutException, ConditionReachedException):
                     continue
                 except (ShutdownException, ExternalShutdownException):

@@ -25,6 +25,7 @@ selects it for experiments.
 
 from __future__ import annotations
 
+import gc
 import os
 import signal
 import sys
@@ -90,6 +91,9 @@ def run_node(
         print(f"[FATAL] {error}", file=sys.stderr)
         rclpy.try_shutdown()
         sys.exit(2)
+    # start-up objects (modules, message classes, the node) to the permanent generation: the cyclic
+    # collector's full passes then scan only what the run allocates (shorter pauses mid-tick)
+    gc.freeze()
     executor = make_executor()
     executor.add_node(node)
     spin_once, cold_path = executor.spin_once, None

@@ -38,13 +38,13 @@ from pathlib import Path
 import numpy as np
 import rclpy
 from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
 from improper_ros.experiments.ros_processes import NodeProcess, stop_all
+from improper_ros.nodes.hot_path import HotPathLoop, enable_hot_path
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 REPO_ROOT = Path(__file__).resolve().parents[2]
@@ -95,7 +95,7 @@ class Driver:
     domain_id: int
     context: Context = field(init=False)
     node: Node = field(init=False)
-    executor: SingleThreadedExecutor = field(init=False)
+    loop: HotPathLoop = field(init=False)
     answered: int = 0
 
     def __post_init__(self) -> None:
@@ -104,9 +104,12 @@ class Driver:
         self.node = Node("latency_driver", context=self.context)
         self.state_pub = self.node.create_publisher(JointState, "state", QOS)
         self.reward_pub = self.node.create_publisher(Float64, "reward", QOS)
-        self.node.create_subscription(Int32, "command", self._on_command, QOS)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
+        # the driver waits on its one subscription with the lean loop: an executor's spin_once with a
+        # fresh timeout per call builds a generator and a Timer each time, CPU the graphs under test
+        # would otherwise share with the harness on a 2-core machine
+        group = enable_hot_path(self.node)
+        self.node.create_subscription(Int32, "command", self._on_command, QOS, callback_group=group)
+        self.loop = HotPathLoop(self.node, group, self.node.callback_lock)
         self.state = JointState(position=[3.0, 2.0])
 
     def _on_command(self, msg: Int32) -> None:
@@ -125,7 +128,7 @@ class Driver:
             remaining = deadline - time.perf_counter()
             if remaining <= 0:
                 return None
-            self.executor.spin_once(timeout_sec=remaining)
+            self.loop.spin_once(remaining)
         elapsed = time.perf_counter() - sent
         self.reward_pub.publish(Float64(data=-1.0))
         return elapsed
@@ -140,7 +143,7 @@ class Driver:
             in_a_row = in_a_row + 1 if self.round_trip(0.5) is not None else 0
 
     def close(self) -> None:
-        self.executor.shutdown()
+        self.loop.destroy()
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.context)
 

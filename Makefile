@@ -6,7 +6,7 @@ STEPS ?= 20000
 STAMP := $(VENV)/.installed
 SOURCES := $(shell find improper_ros config launch urdf resource -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
 
-.PHONY: setup demo demo-cartpole test lint bench paper clean
+.PHONY: setup demo demo-cartpole test lint bench soak paper clean
 
 $(STAMP): $(SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -33,6 +33,11 @@ bench: setup
 	mkdir -p build
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
+
+# 10 minutes of lock-step at 1 kHz; `make bench` afterwards puts build/soak.json into BENCHMARKS.md
+soak: setup
+	mkdir -p build
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/soak.py --minutes 10 --json build/soak.json
 
 paper: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros experiment paper --out build/paper --quick

@@ -39,3 +39,14 @@ def test_latency_json_of_bench_latency_becomes_tables(tmp_path: Path) -> None:
     text = write_benchmarks(tmp_path / "B.md", None, path, tmp_path / "missing.py")
     assert "| mixer_m2/relay | 1.00 | 1.00 | 1.00 | 1.00 |" in text
     assert "relay: 1487 Hz" in text and str(path) in text
+
+
+def test_soak_json_becomes_a_table_with_verdicts(tmp_path: Path) -> None:
+    soak = {"minutes": 10.0, "rate_hz": 1000.0, "slots": 600000, "missed": 1200, "missed_fraction": 0.002,
+            "rss_start_mb": 74.0, "rss_end_mb": 74.5, "rss_max_mb": 74.6, "rss_growth_mb": 0.5}
+    path = tmp_path / "soak.json"
+    path.write_text(json.dumps(soak))
+    text = write_benchmarks(tmp_path / "B.md", None, None, tmp_path / "missing.py", path)
+    assert "| missed ticks | 1200 (0.200 %) | < 0.1 % (NOT met) |" in text
+    assert "| mixer RSS growth | +0.50 MB (74.0 -> 74.5 MB) | < 10 MB (met) |" in text
+    assert "Soak" in write_benchmarks(tmp_path / "C.md", None, None, tmp_path / "missing.py")  # section kept

@@ -10,7 +10,9 @@ answer). This process is the environment: it publishes a stamped JointState,
 waits for `command`, and publishes a reward for the step, as a lock-step
 simulator does.
 
-Two phases per graph:
+All graphs are up at once (an idle graph costs nothing) and are measured in
+ROUNDS interleaved turns, so that drift in the machine's load is shared by
+all of them (see run_latency). Two phases per graph:
 - paced: one state every 1/rate s; the round trip state -> command of each
   gives p50/p99/max; `missed` counts states answered later than the period
   (the slots skipped while waiting are not sent, and not counted);
@@ -31,9 +33,10 @@ import os
 import tempfile
 import time
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import ExitStack, contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import rclpy
@@ -196,13 +199,7 @@ def flat_out(driver: Driver, seconds: float) -> float:
     return completed / (time.perf_counter() - start)
 
 
-def measure(
-    kind: str, controllers: int, domain_id: int, rate: float, seconds: float, loop_seconds: float, log_dir: Path
-) -> dict[str, float]:
-    with running(kind, controllers, domain_id, log_dir) as (_, driver):
-        paced(driver, rate, min(1.0, seconds))  # warm-up: caches, DDS buffers, the learner's first batches
-        latencies, missed, sent = paced(driver, rate, seconds)
-        loop_hz = flat_out(driver, loop_seconds)
+def summarise(latencies: list[float], missed: int, sent: int, loop_hz: float) -> dict[str, float]:
     us = np.asarray(latencies) * 1e6 if latencies else np.asarray([np.nan])
     return {
         "p50_us": float(np.percentile(us, 50)),
@@ -221,19 +218,50 @@ CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer"
 RATIOS = (("mixer_m2", "relay"), ("mixer_m8", "relay"), ("mixer_m2", "relay_m2"))
 TARGETS = {"p50_us": 1.15, "p99_us": 1.3}  # mixer/relay ceilings; loop rate floor below
 LOOP_TARGET = 0.85
+ROUNDS = 10  # turns per graph, for the paced and for the flat-out phase
 RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz")
 
 
-def run_latency(rate: float, seconds: float, loop_seconds: float, log_dir: Path) -> dict[str, dict[str, float]]:
+def run_latency(
+    rate: float, seconds: float, loop_seconds: float, log_dir: Path, rounds: int = ROUNDS
+) -> dict[str, dict[str, float]]:
+    """Every graph up at once (idle ones cost nothing), then measured in turns of seconds/rounds each.
+
+    One graph after another, a change in the machine's load (these are shared
+    2-core VMs) lands on one configuration only; measured sequentially, the
+    mixer_m2/relay p50 ratio came out anywhere between 1.13 and 1.73 in
+    three runs. Interleaved turns spread such drift over all of them.
+    """
     log_dir.mkdir(parents=True, exist_ok=True)
-    results: dict[str, dict] = {}
-    for i, (label, kind, m) in enumerate(CONFIGS):
-        (log_dir / label).mkdir(exist_ok=True)
-        results[label] = measure(kind, m, DOMAIN_BASE + i, rate, seconds, loop_seconds, log_dir / label)
+    samples: dict[str, dict[str, Any]] = {label: {"latencies": [], "missed": 0, "sent": 0, "completed": 0,
+                                                 "loop_seconds": 0.0} for label, _, _ in CONFIGS}
+    with ExitStack() as graphs:
+        drivers = {}
+        for i, (label, kind, m) in enumerate(CONFIGS):
+            (log_dir / label).mkdir(exist_ok=True)
+            _, drivers[label] = graphs.enter_context(running(kind, m, DOMAIN_BASE + i, log_dir / label))
+            paced(drivers[label], rate, min(1.0, seconds))  # warm-up: caches, DDS buffers, first batches
+        for _ in range(rounds):
+            for label, driver in drivers.items():
+                latencies, missed, sent = paced(driver, rate, seconds / rounds)
+                got = samples[label]
+                got["latencies"] += latencies
+                got["missed"] += missed
+                got["sent"] += sent
+        for _ in range(rounds):
+            for label, driver in drivers.items():
+                hz = flat_out(driver, loop_seconds / rounds)
+                samples[label]["completed"] += hz * loop_seconds / rounds
+                samples[label]["loop_seconds"] += loop_seconds / rounds
+    results: dict[str, dict] = {
+        label: summarise(got["latencies"], got["missed"], got["sent"], got["completed"] / got["loop_seconds"])
+        for label, got in samples.items()
+    }
     results["ratios"] = {
         f"{a}/{b}": {key: results[a][key] / results[b][key] for key in RATIO_KEYS} for a, b in RATIOS
     }
-    results["settings"] = {"rate_hz": rate, "seconds": seconds, "loop_seconds": loop_seconds, "cpus": os.cpu_count()}
+    results["settings"] = {"rate_hz": rate, "seconds": seconds, "loop_seconds": loop_seconds, "rounds": rounds,
+                           "cpus": os.cpu_count()}
     return results
 
 

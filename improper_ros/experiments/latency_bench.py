@@ -104,7 +104,8 @@ class Driver:
     def __post_init__(self) -> None:
         self.context = Context()
         rclpy.init(context=self.context, domain_id=self.domain_id)
-        self.node = Node("latency_driver", context=self.context)
+        # one driver per graph in this process: distinct names keep rosout publishers apart
+        self.node = Node(f"latency_driver_{self.domain_id}", context=self.context)
         self.state_pub = self.node.create_publisher(JointState, "state", QOS)
         self.reward_pub = self.node.create_publisher(Float64, "reward", QOS)
         # the driver waits on its one subscription with the lean loop: an executor's spin_once with a

@@ -91,7 +91,10 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     in_process.start()
     try:
         deadline = time.monotonic() + 30
-        while time.monotonic() < deadline and _salvaged(tmp_path / "killed") < 60:
+        # messages on disk from `interrupted` too: its stop handler is installed (it is, before the bag opens)
+        while time.monotonic() < deadline and (
+            _salvaged(tmp_path / "killed") < 60 or _salvaged(tmp_path / "interrupted") == 0
+        ):
             time.sleep(0.3)
         time.sleep(0.5)
         killed_at_ns = time.time_ns()

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Callable, Iterator
 
 import pytest
 import rclpy
@@ -56,27 +57,42 @@ class Probe(Node):
         self.busy = False
 
 
-def test_hot_and_cold_paths(ros_domain_id: int) -> None:
+def wait_until(done: Callable[[], bool], step: Callable[[], None], seconds: float = 10.0) -> None:
+    deadline = time.monotonic() + seconds
+    while not done() and time.monotonic() < deadline:
+        step()
+
+
+@pytest.fixture
+def graph(ros_domain_id: int) -> Iterator[tuple[Probe, Node, SingleThreadedExecutor]]:
+    """The probe, a talker node in the same context, and an executor holding the probe."""
     context = Context()
     rclpy.init(context=context, domain_id=ros_domain_id)
     probe = Probe(context)
     talker = Node("hot_path_talker", context=context)
-    hot_pub = talker.create_publisher(Int32, "hot", RELIABLE)
-    late_pub = talker.create_publisher(Int32, "late", RELIABLE)
     executor = SingleThreadedExecutor(context=context)
     executor.add_node(probe)
+    try:
+        yield probe, talker, executor
+    finally:
+        executor.shutdown()
+        probe.destroy_node()
+        talker.destroy_node()
+        context.try_shutdown()
+
+
+def test_hot_and_cold_paths(graph: tuple[Probe, Node, SingleThreadedExecutor]) -> None:
+    probe, talker, executor = graph
+    hot_pub = talker.create_publisher(Int32, "hot", RELIABLE)
+    late_pub = talker.create_publisher(Int32, "late", RELIABLE)
     loop = HotPathLoop(probe, probe.group, probe.callback_lock)
     cold = ColdPathThread(executor, probe.callback_lock)
     cold.start()
     try:
-        deadline = time.monotonic() + 10
-        while hot_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
+        wait_until(lambda: hot_pub.get_subscription_count() > 0, lambda: time.sleep(0.05))
         for i in range(300):
             hot_pub.publish(Int32(data=i))
-        deadline = time.monotonic() + 10
-        while len(probe.received["hot"]) < 300 and time.monotonic() < deadline:
-            loop.spin_once(0.1)
+        wait_until(lambda: len(probe.received["hot"]) >= 300, lambda: loop.spin_once(0.1))
         assert probe.received["hot"] == list(range(300)), "hot messages lost or reordered"
         assert probe.hot_threads == {threading.get_ident()}, "hot callbacks ran off the calling thread"
         assert probe.cold_calls > 0, "the executor's timer never ran on the cold path"
@@ -98,13 +114,9 @@ def test_hot_and_cold_paths(ros_domain_id: int) -> None:
         loop.spin_once(5.0)
         assert time.monotonic() - started < 2.5, "a new hot subscription did not wake the loop"
         adder.join()
-        deadline = time.monotonic() + 10
-        while late_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-            loop.spin_once(0.05)
+        wait_until(lambda: late_pub.get_subscription_count() > 0, lambda: loop.spin_once(0.05))
         late_pub.publish(Int32(data=7))
-        deadline = time.monotonic() + 10
-        while not probe.received["late"] and time.monotonic() < deadline:
-            loop.spin_once(0.1)
+        wait_until(lambda: bool(probe.received["late"]), lambda: loop.spin_once(0.1))
         assert probe.received["late"] == [7]
 
         # destroyed while the loop waits on it: the wait ends normally, later spins skip it
@@ -119,34 +131,15 @@ def test_hot_and_cold_paths(ros_domain_id: int) -> None:
     finally:
         cold.stop()
         loop.destroy()
-        executor.shutdown()
-        probe.destroy_node()
-        talker.destroy_node()
-        context.try_shutdown()
     assert cold.error is None and not cold.is_alive()
 
 
-def test_unclaimed_group_is_served_by_a_plain_executor(ros_domain_id: int) -> None:
-    context = Context()
-    rclpy.init(context=context, domain_id=ros_domain_id)
-    probe = Probe(context)
-    talker = Node("hot_path_talker", context=context)
+def test_unclaimed_group_is_served_by_a_plain_executor(graph: tuple[Probe, Node, SingleThreadedExecutor]) -> None:
+    probe, talker, executor = graph
     hot_pub = talker.create_publisher(Int32, "hot", RELIABLE)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(probe)
-    try:
-        deadline = time.monotonic() + 10
-        while hot_pub.get_subscription_count() == 0 and time.monotonic() < deadline:
-            time.sleep(0.05)
-        for i in range(20):
-            hot_pub.publish(Int32(data=i))
-        deadline = time.monotonic() + 10
-        while len(probe.received["hot"]) < 20 and time.monotonic() < deadline:
-            executor.spin_once(timeout_sec=0.1)
-        assert probe.received["hot"] == list(range(20))
-        assert probe.poll_threads == [], "set_poll is the claimed loop's job; unclaimed, the node's own timer polls"
-    finally:
-        executor.shutdown()
-        probe.destroy_node()
-        talker.destroy_node()
-        context.try_shutdown()
+    wait_until(lambda: hot_pub.get_subscription_count() > 0, lambda: time.sleep(0.05))
+    for i in range(20):
+        hot_pub.publish(Int32(data=i))
+    wait_until(lambda: len(probe.received["hot"]) >= 20, lambda: executor.spin_once(timeout_sec=0.1))
+    assert probe.received["hot"] == list(range(20))
+    assert probe.poll_threads == [], "set_poll is the claimed loop's job; unclaimed, the node's own timer polls"

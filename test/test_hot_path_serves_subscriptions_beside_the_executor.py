@@ -1,6 +1,6 @@
 """HotPathLoop serves its group's subscriptions on the calling thread; the executor serves the rest
 on ColdPathThread; their callbacks never overlap; subscriptions come and go while it waits; the
-group's poll runs on the hot path; unclaimed, a plain executor serves the group."""
+group's timers run on the hot path; unclaimed, a plain executor serves the group."""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ class Probe(Node):
         self.create_subscription(Int32, "hot", lambda m: self._hot("hot", m), RELIABLE, callback_group=self.group)
         self.create_timer(0.002, self._cold)
         self.poll_threads: list[int] = []
-        self.group.set_poll(lambda: self.poll_threads.append(threading.get_ident()), 0.01)
+        self.create_timer(0.01, lambda: self.poll_threads.append(threading.get_ident()), callback_group=self.group)
 
     def _enter(self) -> None:
         if self.busy:
@@ -98,7 +98,7 @@ def test_hot_and_cold_paths(graph: tuple[Probe, Node, SingleThreadedExecutor]) -
         assert probe.cold_calls > 0, "the executor's timer never ran on the cold path"
         assert probe.overlaps == 0, "a hot and a cold callback ran at the same time"
         assert cold.error is None
-        assert probe.poll_threads and set(probe.poll_threads) == {threading.get_ident()}, "poll not on the hot path"
+        assert probe.poll_threads and set(probe.poll_threads) == {threading.get_ident()}, "timer not on the hot path"
 
         # added while the loop waits: creating it wakes the wait (long before its 5 s timeout)
         def add_late() -> None:
@@ -142,4 +142,5 @@ def test_unclaimed_group_is_served_by_a_plain_executor(graph: tuple[Probe, Node,
         hot_pub.publish(Int32(data=i))
     wait_until(lambda: len(probe.received["hot"]) >= 20, lambda: executor.spin_once(timeout_sec=0.1))
     assert probe.received["hot"] == list(range(20))
-    assert probe.poll_threads == [], "set_poll is the claimed loop's job; unclaimed, the node's own timer polls"
+    wait_until(lambda: bool(probe.poll_threads), lambda: executor.spin_once(timeout_sec=0.1))
+    assert probe.poll_threads and set(probe.poll_threads) == {threading.get_ident()}, "unclaimed group timer not run"

@@ -234,8 +234,9 @@ def run_latency(
     three runs. Interleaved turns spread such drift over all of them.
     """
     log_dir.mkdir(parents=True, exist_ok=True)
-    samples: dict[str, dict[str, Any]] = {label: {"latencies": [], "missed": 0, "sent": 0, "completed": 0,
-                                                 "loop_seconds": 0.0} for label, _, _ in CONFIGS}
+    samples: dict[str, dict[str, Any]] = {
+        label: {"latencies": [], "missed": 0, "sent": 0, "loop_hz": []} for label, _, _ in CONFIGS
+    }
     with ExitStack() as graphs:
         drivers = {}
         for i, (label, kind, m) in enumerate(CONFIGS):
@@ -251,11 +252,10 @@ def run_latency(
                 got["sent"] += sent
         for _ in range(rounds):
             for label, driver in drivers.items():
-                hz = flat_out(driver, loop_seconds / rounds)
-                samples[label]["completed"] += hz * loop_seconds / rounds
-                samples[label]["loop_seconds"] += loop_seconds / rounds
+                samples[label]["loop_hz"].append(flat_out(driver, loop_seconds / rounds))
+    # turns of equal length: the mean of their rates is the rate over all of them
     results: dict[str, dict] = {
-        label: summarise(got["latencies"], got["missed"], got["sent"], got["completed"] / got["loop_seconds"])
+        label: summarise(got["latencies"], got["missed"], got["sent"], float(np.mean(got["loop_hz"])))
         for label, got in samples.items()
     }
     results["ratios"] = {

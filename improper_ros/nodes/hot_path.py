@@ -8,13 +8,17 @@ reward), so that overhead, not the mixer's own work, set its latency and
 loop rate (measured: 65 us of Python work per tick against a loop period of
 about 700 us).
 
-Here the subscriptions a node puts in its `HotPathGroup` are never seen by
-the executor once a HotPathLoop has claimed the group (`can_execute` is
-then False). `HotPathLoop.spin_once` waits on just those subscriptions and
-calls their callbacks directly, one message per ready subscription per
-wait, as the executor does. The executor serves everything else on a
-background thread (`ColdPathThread`); a lock shared by both means callbacks
-still never run concurrently, so node code stays single-threaded in effect.
+Here the subscriptions and timers a node puts in its `HotPathGroup` are
+never seen by the executor once a HotPathLoop has claimed the group
+(`can_execute` is then False). `HotPathLoop.spin_once` waits on just those
+subscriptions and calls their callbacks directly, one message per ready
+subscription per wait, as the executor does. The group's timers run there
+too, at their period on the monotonic clock: on the executor's thread, each
+firing would have the Python-heavy executor hold the GIL for ~0.1-0.2 ms,
+late for whatever message the hot path was woken for. The executor serves
+everything else on a background thread (`ColdPathThread`); a lock shared by
+both means callbacks still never run concurrently, so node code stays
+single-threaded in effect.
 Unclaimed (the node spun by any rclpy executor) the group is an ordinary
 mutually exclusive one.
 """
@@ -40,6 +44,7 @@ from rclpy.guard_condition import GuardCondition
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.subscription import Subscription
+from rclpy.timer import Timer
 
 
 class HotPathGroup(MutuallyExclusiveCallbackGroup):
@@ -50,18 +55,6 @@ class HotPathGroup(MutuallyExclusiveCallbackGroup):
         super().__init__()
         self.claimed = False
         self.on_change: Callable[[], None] | None = None  # the loop's wake-up
-        self.poll: Callable[[], None] | None = None
-        self.poll_period = 0.0
-
-    def set_poll(self, poll: Callable[[], None], period: float) -> None:
-        """Once claimed, run poll() on the hot path at least every `period` s.
-
-        The node also keeps an rclpy timer in this group for the unclaimed
-        case. Claimed, that timer is never waited on: on the cold thread the
-        Python-heavy executor would hold the GIL for ~0.1-0.2 ms each time it
-        fires, late for whatever message the hot path was woken for.
-        """
-        self.poll, self.poll_period = poll, period
 
     def add_entity(self, entity: Any) -> None:
         super().add_entity(entity)
@@ -94,7 +87,7 @@ class HotPathLoop:
         group.on_change = self.wake.trigger
         group.claimed = True
         self._cached: tuple[tuple[Subscription, ...], Any] | None = None
-        self._next_poll = 0.0
+        self._due: dict[Timer, float] = {}  # monotonic time each of the group's timers runs next
 
     def _wait_set(self, subscriptions: tuple[Subscription, ...]) -> Any:
         if self._cached is None or self._cached[0] != subscriptions:
@@ -104,6 +97,7 @@ class HotPathLoop:
 
     def spin_once(self, timeout_sec: float) -> None:
         subscriptions = tuple(s for s in self.node.subscriptions if s.callback_group is self.group)
+        timers = [t for t in self.node.timers if t.callback_group is self.group and not t.is_canceled()]
         with ExitStack() as in_use:
             # entering a handle defers its destruction (a controller removed meanwhile) past the wait
             live = []
@@ -120,18 +114,20 @@ class HotPathLoop:
             for subscription in live:
                 wait_set.add_subscription(subscription.handle)
             wait_set.add_guard_condition(self.wake.handle)
-            if self.group.poll is not None:
-                # never sleep past the next poll
-                timeout_sec = max(0.0, min(timeout_sec, self._next_poll - time.monotonic()))
+            if timers:
+                # never sleep past the next timer
+                next_due = min(self._due.setdefault(t, 0.0) for t in timers)
+                timeout_sec = max(0.0, min(timeout_sec, next_due - time.monotonic()))
             wait_set.wait(int(timeout_sec * 1e9))
             ready = set(wait_set.get_ready_entities("subscription"))
             ready_subscriptions = [s for s in live if s.handle.pointer in ready]
         for subscription in ready_subscriptions:
             self._take_and_call(subscription)
-        if self.group.poll is not None and time.monotonic() >= self._next_poll:
-            self._next_poll = time.monotonic() + self.group.poll_period
-            with self.lock:
-                self.group.poll()
+        for timer in timers:
+            if time.monotonic() >= self._due[timer]:
+                self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9
+                with self.lock:
+                    timer.callback()
 
     def _take_and_call(self, subscription: Subscription) -> None:
         try:

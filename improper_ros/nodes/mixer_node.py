@@ -133,8 +133,7 @@ class MixerNode(Node):
             self.discovery_timer = self.create_timer(DISCOVERY_PERIOD, self._connect, clock=self.steady)
         if self.lockstep:
             # deadlines of command_timeout (>= 0.1 s in practice) checked at 50 Hz, on the hot path so
-            # that no timer wakes the executor's thread every 20 ms (see HotPathGroup.set_poll)
-            self.hot_path.set_poll(self._poll, 0.02)
+            # that no timer wakes the executor's thread every 20 ms (see hot_path)
             self.create_timer(0.02, self._poll, clock=self.steady, callback_group=self.hot_path)
         else:
             self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)

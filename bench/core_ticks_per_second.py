@@ -21,7 +21,7 @@ from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learner import Learner
 from improper_ros.envs.queues import QueueNetworkConfig
-from improper_ros.experiments.queue_run import run_queue
+from improper_ros.experiments.paper.queue_run import run_queue
 
 NETWORK = QueueNetworkConfig(rates=(0.4, 0.3))
 CONTROLLERS = ("serve:0", "serve:1")

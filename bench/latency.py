@@ -2,7 +2,7 @@
 
     .venv/bin/python bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 
-The same as `improper-ros bench latency`; see improper_ros/experiments/latency_bench.py for the method.
+The same as `improper-ros bench latency`; see improper_ros/experiments/demos/latency_bench.py for the method.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ from pathlib import Path
 # run as a plain script from a checkout: make the package importable without installing it
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from improper_ros.experiments.latency_bench import add_arguments, main_from_args  # noqa: E402
+from improper_ros.experiments.demos.latency_bench import add_arguments, main_from_args  # noqa: E402
 
 
 def main() -> int:

@@ -25,7 +25,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tqdm import tqdm  # noqa: E402
 
-from improper_ros.experiments.latency_bench import DOMAIN_BASE, paced, running  # noqa: E402
+from improper_ros.experiments.demos.latency_bench import DOMAIN_BASE, paced, running  # noqa: E402
 
 SOAK_DOMAIN = DOMAIN_BASE + 10
 WARM_UP_SECONDS = 10.0

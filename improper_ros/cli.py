@@ -13,11 +13,11 @@ import sys
 
 # subcommand -> module providing register(subparsers)
 SUBCOMMANDS = {
-    "demo": "improper_ros.experiments.demo_cli",
-    "experiment": "improper_ros.experiments.cli",
+    "demo": "improper_ros.experiments.cli.demo",
+    "experiment": "improper_ros.experiments.cli.experiment",
     "evaluate": "improper_ros.evaluate.cli",
     "bag": "improper_ros.bag.cli",
-    "bench": "improper_ros.experiments.bench_cli",
+    "bench": "improper_ros.experiments.cli.bench",
 }
 
 

@@ -26,7 +26,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
 
-from improper_ros.experiments.ros_processes import NodeProcess
+from improper_ros.experiments.demos.ros_processes import NodeProcess
 
 STATE_HZ = 50.0
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)

@@ -10,7 +10,7 @@ import pytest
 from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.mixture import fisher_information, score, softmax
 from improper_ros.envs.queues import QueueNetworkConfig
-from improper_ros.experiments.queue_run import run_queue
+from improper_ros.experiments.paper.queue_run import run_queue
 
 
 def test_softmax_score_and_fisher_by_hand():

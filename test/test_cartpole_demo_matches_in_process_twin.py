@@ -15,14 +15,14 @@ import pytest
 
 pytest.importorskip("rclpy")
 
-from improper_ros.experiments.cartpole import learn_mixture, make_learner, theta_for  # noqa: E402
-from improper_ros.experiments.cartpole_demo import (  # noqa: E402
+from improper_ros.experiments.demos.cartpole_demo import (  # noqa: E402
     CartpoleDemoConfig,
     design,
     episode_lengths,
     run_cartpole_demo,
     run_twin,
 )
+from improper_ros.experiments.paper.cartpole_table import learn_mixture, make_learner, theta_for  # noqa: E402
 
 DEMO_STEPS = 16_000
 

@@ -10,8 +10,8 @@ import json
 
 import pytest
 
-from improper_ros.experiments import cartpole_cli
-from improper_ros.experiments.cartpole import CartpoleExperimentConfig, run_corner, run_table
+from improper_ros.experiments.cli import cartpole as cartpole_cli
+from improper_ros.experiments.paper.cartpole_table import CartpoleExperimentConfig, run_corner, run_table
 
 
 @pytest.mark.slow

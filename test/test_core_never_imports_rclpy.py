@@ -1,4 +1,4 @@
-"""The numpy core, simulators and policies run without ROS: importing them loads no rclpy."""
+"""The numpy core, simulators, policies and in-process experiments run without ROS: importing them loads no rclpy."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from pathlib import Path
 
 import improper_ros
 
-PURE_PACKAGES = ("core", "envs", "policies")
+PURE_PACKAGES = ("core", "envs", "policies", "experiments.paper")
 
 
 def test_pure_packages_load_no_ros_module() -> None:
@@ -17,7 +17,7 @@ def test_pure_packages_load_no_ros_module() -> None:
     modules = [
         f"improper_ros.{package}.{info.name}"
         for package in PURE_PACKAGES
-        for info in pkgutil.iter_modules([str(root / package)])
+        for info in pkgutil.iter_modules([str(root / package.replace(".", "/"))])
     ]
     assert len(modules) > 10
     code = (

@@ -8,9 +8,9 @@ import numpy as np
 
 from improper_ros.core.mixture import sample
 from improper_ros.core.spge import SPGEConfig
-from improper_ros.experiments.paper_batched import BatchedCartpole, sample_batch, spge_cartpole_trial
-from improper_ros.experiments.paper_cases import select_cases, two_queue_target
-from improper_ros.experiments.paper_stats import phase_hit
+from improper_ros.experiments.paper.batched import BatchedCartpole, sample_batch, spge_cartpole_trial
+from improper_ros.experiments.paper.cases import select_cases, two_queue_target
+from improper_ros.experiments.paper.stats import phase_hit
 
 
 def test_batched_dynamics_reward_and_falls_equal_pybullet() -> None:

@@ -6,8 +6,9 @@ import argparse
 import json
 from pathlib import Path
 
-from improper_ros.experiments import bench_cli, paper_cli
-from improper_ros.experiments.paper_benchmarks import write_benchmarks
+from improper_ros.experiments.cli import bench as bench_cli
+from improper_ros.experiments.cli import paper as paper_cli
+from improper_ros.experiments.paper.benchmarks import write_benchmarks
 
 
 def test_benchmarks_file_from_a_tiny_paper_run(tmp_path: Path) -> None:

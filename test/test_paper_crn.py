@@ -7,9 +7,9 @@ import dataclasses
 import numpy as np
 
 from improper_ros.core.spge import SPGE
-from improper_ros.experiments import paper_runner
-from improper_ros.experiments.paper_cases import CASES
-from improper_ros.experiments.paper_envs import make_env
+from improper_ros.experiments.paper import runner as paper_runner
+from improper_ros.experiments.paper.cases import CASES
+from improper_ros.experiments.paper.envs import make_env
 
 PATH4 = next(c for c in CASES if c.name == "spge_path4")
 

@@ -6,8 +6,8 @@ import argparse
 import json
 import math
 
-from improper_ros.experiments import paper_cli
-from improper_ros.experiments.paper_cases import CASES
+from improper_ros.experiments.cli import paper as paper_cli
+from improper_ros.experiments.paper.cases import CASES
 
 
 def test_tiny_pipeline_writes_report_summary_and_plots(tmp_path) -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from improper_ros.bag.reader import read_messages
-from improper_ros.experiments.queue_demo import run_queue_demo
+from improper_ros.experiments.demos.queue_demo import run_queue_demo
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 

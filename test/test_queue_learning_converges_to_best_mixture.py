@@ -20,8 +20,8 @@ import pytest
 from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.envs.queues import QueueNetworkConfig, RatePhase
-from improper_ros.experiments.queue_experiment import best_fixed_two_queue, steps_to_within
-from improper_ros.experiments.queue_run import run_queue
+from improper_ros.experiments.paper.queue_experiment import best_fixed_two_queue, steps_to_within
+from improper_ros.experiments.paper.queue_run import run_queue
 
 TWO = ("serve:0", "serve:1")
 SPEED_SEEDS = 10

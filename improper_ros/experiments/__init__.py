@@ -1,1 +1,1 @@
-"""In-process reproductions of the paper's experiments (no ROS)."""
+"""Experiments, by job: paper/ runs in-process (no ROS), demos/ start ROS graphs, cli/ is `improper-ros`."""

@@ -18,7 +18,7 @@ from scipy.optimize import minimize_scalar
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learners import make_learner
 from improper_ros.envs.queues import NETWORKS, QueueNetworkConfig, RatePhase
-from improper_ros.experiments.queue_run import QueueRunResult, run_queue
+from improper_ros.experiments.paper.queue_run import QueueRunResult, run_queue
 
 
 @dataclass

@@ -13,7 +13,7 @@ import numpy as np
 
 from improper_ros.envs import chain_mdp
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
-from improper_ros.experiments.paper_cases import PaperCase
+from improper_ros.experiments.paper.cases import PaperCase
 from improper_ros.policies.queue_policies import make_queue_policy
 
 

@@ -13,9 +13,9 @@ from typing import Any
 
 import numpy as np
 
-from improper_ros.experiments.cartpole import CartpoleExperimentConfig, run_table
-from improper_ros.experiments.paper_cases import PATH4_CONTROLLERS, PaperCase
-from improper_ros.experiments.paper_runner import run_trial
+from improper_ros.experiments.paper.cartpole_table import CartpoleExperimentConfig, run_table
+from improper_ros.experiments.paper.cases import PATH4_CONTROLLERS, PaperCase
+from improper_ros.experiments.paper.runner import run_trial
 
 PAPER_DELAYS = {"max_weight": 22.11, "mer": 20.96, "serve:0+2": 80.10, "serve:1+3": 80.22, "serve:0+3": 80.13}
 PAPER_FALLS = {"K1": 38, "K2": 46, "learned": 8, "K_opt": 0}

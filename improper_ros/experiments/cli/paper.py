@@ -9,7 +9,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from improper_ros.experiments.paper_cases import CASES, SIZES
+from improper_ros.experiments.paper.cases import CASES, SIZES
 
 
 def register(experiment_subparsers: argparse._SubParsersAction) -> None:
@@ -32,7 +32,7 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from improper_ros.experiments.paper import run_paper
+    from improper_ros.experiments.paper.pipeline import run_paper
 
     summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet)
     print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s)")
@@ -40,7 +40,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """`python -m improper_ros.experiments.paper_cli --out DIR --quick` (before the experiment CLI wires it)."""
+    """`python -m improper_ros.experiments.cli.paper --out DIR --quick` (before the experiment CLI wires it)."""
     parser = argparse.ArgumentParser(prog="improper-ros experiment")
     register(parser.add_subparsers(dest="experiment", required=True))
     args = parser.parse_args(["paper", *(sys.argv[1:] if argv is None else argv)])

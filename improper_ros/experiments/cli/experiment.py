@@ -32,15 +32,15 @@ def register(subparsers: Any) -> None:
     queue.add_argument("--json", type=Path, default=None, help="write the runs as JSON here")
     queue.add_argument("--plot", type=Path, default=None, help="write a probabilities PNG here")
     queue.set_defaults(func=run_queue_command)
-    from improper_ros.experiments.cartpole_cli import register as register_cartpole
-    from improper_ros.experiments.paper_cli import register as register_paper
+    from improper_ros.experiments.cli.cartpole import register as register_cartpole
+    from improper_ros.experiments.cli.paper import register as register_paper
 
     register_cartpole(experiments)
     register_paper(experiments)
 
 
 def run_queue_command(args: argparse.Namespace) -> int:
-    from improper_ros.experiments.queue_experiment import QueueExperiment, run_experiment
+    from improper_ros.experiments.paper.queue_experiment import QueueExperiment, run_experiment
 
     experiment = QueueExperiment(
         rates=args.rates, controllers=args.controllers, algorithm=args.algorithm, steps=args.steps,
@@ -60,7 +60,7 @@ def run_queue_command(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(result))
     if args.plot is not None:
-        from improper_ros.experiments.queue_plots import plot_probabilities
+        from improper_ros.experiments.paper.queue_plots import plot_probabilities
 
         plot_probabilities(result, args.plot)
     return 0

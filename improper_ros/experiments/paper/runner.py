@@ -21,8 +21,8 @@ from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import sample
 from improper_ros.core.spge import SPGE, SPGEConfig
-from improper_ros.experiments.paper_cases import PaperCase
-from improper_ros.experiments.paper_envs import make_env
+from improper_ros.experiments.paper.cases import PaperCase
+from improper_ros.experiments.paper.envs import make_env
 
 VARIANTS = ("default", "paper")
 

@@ -15,7 +15,7 @@ from typing import Any
 
 from tqdm import tqdm
 
-from improper_ros.experiments.ros_processes import NodeProcess, package_config, stop_all
+from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
 
 DEMO_TOPICS = [
     "/state", "/reward", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",

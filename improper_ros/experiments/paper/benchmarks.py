@@ -20,7 +20,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from improper_ros.experiments.paper_report import (
+from improper_ros.experiments.paper.report import (
     CONVERGENCE_RULE,
     baseline_table,
     convergence_table,

@@ -1,6 +1,6 @@
 """`improper-ros experiment cartpole`: the paper's cartpole table and corner scenario.
 
-register() takes the *experiment* subparsers (improper_ros.experiments.cli adds
+register() takes the *experiment* subparsers (improper_ros.experiments.cli.experiment adds
 them), so the command is `improper-ros experiment cartpole --table ...`.
 """
 
@@ -11,7 +11,7 @@ import json
 import sys
 from pathlib import Path
 
-from improper_ros.experiments.cartpole import (
+from improper_ros.experiments.paper.cartpole_table import (
     LEARNERS,
     CartpoleExperimentConfig,
     format_table,
@@ -92,7 +92,7 @@ def run(args: argparse.Namespace) -> int:
 
 def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:
     """Add `cartpole` to `improper-ros demo` (demo_cli calls this when it exists)."""
-    from improper_ros.experiments.cartpole_demo import CartpoleDemoConfig
+    from improper_ros.experiments.demos.cartpole_demo import CartpoleDemoConfig
 
     defaults = CartpoleDemoConfig()
     parser = demo_subparsers.add_parser(
@@ -127,7 +127,7 @@ def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:
 def run_demo(args: argparse.Namespace) -> int:
     import os
 
-    from improper_ros.experiments.cartpole_demo import CartpoleDemoConfig, run_cartpole_demo
+    from improper_ros.experiments.demos.cartpole_demo import CartpoleDemoConfig, run_cartpole_demo
 
     config = CartpoleDemoConfig(steps=args.steps, seed=args.seed, episode_steps=args.episode_steps,
                                 trials=args.trials, storage=args.storage, executor=args.executor)

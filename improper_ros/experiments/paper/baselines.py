@@ -12,9 +12,9 @@ from typing import Any
 import numpy as np
 
 from improper_ros.envs import chain_mdp
-from improper_ros.experiments.paper_cases import PaperCase
-from improper_ros.experiments.paper_runner import run_trial
-from improper_ros.experiments.paper_stats import tail_mean
+from improper_ros.experiments.paper.cases import PaperCase
+from improper_ros.experiments.paper.runner import run_trial
+from improper_ros.experiments.paper.stats import tail_mean
 
 CHAIN_DISCOUNT = 0.9
 

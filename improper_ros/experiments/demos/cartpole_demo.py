@@ -37,7 +37,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from improper_ros.experiments.ros_processes import NodeProcess, package_config, stop_all
+from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
 
 DEMO_TOPICS = [
     "/state", "/reward", "/done", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",
@@ -81,7 +81,7 @@ class CartpoleDemoConfig:
 def design(config: CartpoleDemoConfig) -> dict[str, np.ndarray]:
     """K_opt, K1, K2 exactly as the table designs them (from the URDF's own model)."""
     from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-    from improper_ros.experiments.cartpole import design_gains
+    from improper_ros.experiments.paper.cartpole_table import design_gains
 
     with CartpoleEnv(CartpoleConfig(urdf=config.urdf)) as env:
         return design_gains(env, config.perturbation_scale, config.perturbation_seed)
@@ -108,7 +108,7 @@ def run_twin(config: CartpoleDemoConfig, gains: dict[str, np.ndarray], progress:
     """The in-process twin of the graph for `config` (see the module docstring)."""
     from improper_ros.core.learners import make_learner
     from improper_ros.envs.cartpole import CartpoleEnv
-    from improper_ros.experiments.cartpole import learn_continuing, theta_for
+    from improper_ros.experiments.paper.cartpole_table import learn_continuing, theta_for
 
     learner = make_learner("spge", 2, 4, {"theta_init": theta_for(config.initial_probability), "seed": config.seed})
     with CartpoleEnv(_sim_config(config, config.episode_steps), seed=config.seed) as env:
@@ -118,7 +118,7 @@ def run_twin(config: CartpoleDemoConfig, gains: dict[str, np.ndarray], progress:
 def evaluate(config: CartpoleDemoConfig, gains: dict[str, np.ndarray], probabilities: np.ndarray) -> dict[str, Any]:
     """The table's evaluation of a frozen mixture of {K1, K2}: mean steps upright, falls."""
     from improper_ros.envs.cartpole import CartpoleEnv
-    from improper_ros.experiments.cartpole import evaluate_mixture
+    from improper_ros.experiments.paper.cartpole_table import evaluate_mixture
 
     with CartpoleEnv(_sim_config(config, config.evaluation_steps)) as env:
         result = evaluate_mixture(env, [gains["K1"], gains["K2"]], probabilities, config.trials, config.seed,
@@ -302,8 +302,8 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
     import rclpy  # noqa: F401
 
     from improper_ros.evaluate.report import write_report
-    from improper_ros.experiments.cartpole import theta_for
-    from improper_ros.experiments.queue_demo import TickCounter, new_run_dir
+    from improper_ros.experiments.demos.queue_demo import TickCounter, new_run_dir
+    from improper_ros.experiments.paper.cartpole_table import theta_for
 
     config.validate()
     os.environ["IMPROPER_ROS_EXECUTOR"] = config.executor  # read by the node processes started below

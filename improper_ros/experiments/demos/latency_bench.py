@@ -46,7 +46,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
-from improper_ros.experiments.ros_processes import NodeProcess, stop_all
+from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
 from improper_ros.nodes.hot_path import HotPathLoop, enable_hot_path
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)

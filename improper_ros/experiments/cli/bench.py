@@ -25,15 +25,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
-        from improper_ros.experiments.latency_bench import register as register_latency
+        from improper_ros.experiments.demos.latency_bench import register as register_latency
     except ImportError:
         return
     register_latency(benches)
 
 
 def run(args: argparse.Namespace) -> int:
-    from improper_ros.experiments.paper import run_paper
-    from improper_ros.experiments.paper_benchmarks import write_benchmarks
+    from improper_ros.experiments.paper.benchmarks import write_benchmarks
+    from improper_ros.experiments.paper.pipeline import run_paper
 
     summary = args.paper_dir / "summary.json"
     if not (args.reuse and summary.is_file()):

@@ -24,16 +24,16 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from improper_ros.experiments.paper_cases import SIZE_SETTINGS, PaperCase, Phase, Size, case_steps, select_cases
-from improper_ros.experiments.paper_runner import Trial, run_trial
-from improper_ros.experiments.paper_stats import c_t_summary, median_or_none, phase_hit
+from improper_ros.experiments.paper.cases import SIZE_SETTINGS, PaperCase, Phase, Size, case_steps, select_cases
+from improper_ros.experiments.paper.runner import Trial, run_trial
+from improper_ros.experiments.paper.stats import c_t_summary, median_or_none, phase_hit
 
 SPEEDUP = 100
 
 
 def _cartpole_setup() -> tuple[dict[str, np.ndarray], Any]:
     from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-    from improper_ros.experiments.cartpole import design_gains
+    from improper_ros.experiments.paper.cartpole_table import design_gains
 
     env = CartpoleEnv(CartpoleConfig())
     gains = design_gains(env, 0.7, 11)
@@ -42,7 +42,7 @@ def _cartpole_setup() -> tuple[dict[str, np.ndarray], Any]:
 
 def cartpole_mixture_target(gains: dict[str, np.ndarray], env: Any, points: int, trials: int) -> dict[str, Any]:
     """Middle of the plateau of most steps upright over a grid of p = pi(K_opt + Delta)."""
-    from improper_ros.experiments.cartpole import evaluate_mixture
+    from improper_ros.experiments.paper.cartpole_table import evaluate_mixture
 
     pair = [gains["K_opt+Delta"], gains["K_opt-Delta"]]
     grid = np.linspace(0.0, 1.0, points)
@@ -75,8 +75,8 @@ def paper_trial(case: PaperCase, steps: int, seed: int, cartpole: Any | None, ba
     """One paper-variant trial of a stationary case for `steps` steps (batched physics for the cartpole)."""
     if case.env == "cartpole":
         from improper_ros.core.spge import SPGEConfig
-        from improper_ros.experiments.paper_batched import spge_cartpole_trial
-        from improper_ros.experiments.paper_runner import initial_theta
+        from improper_ros.experiments.paper.batched import spge_cartpole_trial
+        from improper_ros.experiments.paper.runner import initial_theta
 
         gains, env = cartpole
         config = SPGEConfig(theta_init=initial_theta(case, seed), gradient_norm=10.0)  # as make_learner's paper
@@ -128,7 +128,7 @@ def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> di
         "seconds": time.perf_counter() - start, **extra,
     }
     if case.family == "nac":
-        from improper_ros.experiments.paper_baselines import run_baselines, score_trial
+        from improper_ros.experiments.paper.baselines import run_baselines, score_trial
 
         seeds = min(size.baseline_trials, size.trials)
         own = {"nac": [score_trial(case, t) for t in default[:seeds]]}
@@ -153,8 +153,8 @@ def _concatenated_block(case: PaperCase, per_phase: list[list[Trial]]) -> dict[s
 
 def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = None,
               tables: bool = True, progress: bool = True) -> dict[str, Any]:
-    from improper_ros.experiments.paper_plots import plot_case
-    from improper_ros.experiments.paper_report import write_report
+    from improper_ros.experiments.paper.plots import plot_case
+    from improper_ros.experiments.paper.report import write_report
 
     size = SIZE_SETTINGS[size_name]
     selected = select_cases(cases)
@@ -172,7 +172,7 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
         cartpole[1].close()
     summary: dict[str, Any] = {"size": size_name, "size_settings": dataclasses.asdict(size), "cases": results}
     if tables:
-        from improper_ros.experiments.paper_tables import delay_table, falls_table
+        from improper_ros.experiments.paper.tables import delay_table, falls_table
 
         summary["delay_table"] = delay_table(size.delay_trials)
         tiny = size_name == "tiny"

@@ -24,14 +24,14 @@ def register(subparsers: Any) -> None:
     queue.add_argument("--json", action="store_true", help="print the summary as JSON")
     queue.set_defaults(func=run)
     try:
-        from improper_ros.experiments.cartpole_cli import register_demo
+        from improper_ros.experiments.cli.cartpole import register_demo
     except ImportError:
         return
     register_demo(demos)
 
 
 def run(args: argparse.Namespace) -> int:
-    from improper_ros.experiments.queue_demo import run_queue_demo
+    from improper_ros.experiments.demos.queue_demo import run_queue_demo
 
     domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
     # SIGTERM stops the demo like Ctrl-C: every node it started is shut down cleanly

@@ -1,0 +1,1 @@
+"""The `improper-ros` subcommands: each module's register(subparsers) adds its parser."""

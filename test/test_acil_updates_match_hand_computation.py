@@ -1,4 +1,4 @@
-"""The ACIL maths against numbers worked out by hand (variant=paper), plus determinism and checkpoints."""
+"""The paper's ACIL maths against numbers worked out by hand, plus determinism and checkpoints."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.mixture import fisher_information, score, softmax
 from improper_ros.envs.queues import QueueNetworkConfig
 from improper_ros.experiments.paper.queue_run import run_queue
@@ -29,7 +30,7 @@ def test_softmax_score_and_fisher_by_hand():
 
 def test_one_critic_update_by_hand():
     # phi(s) = s, gamma = 0.5, beta = 0.1, H = 2; two critic batches so w is non-zero in the second
-    config = ACILConfig.paper(critic_step_size=0.1, discount=0.5, critic_batch=2, critic_iterations=2)
+    config = ACILConfig(features="identity", critic_step_size=0.1, discount=0.5, critic_batch=2, critic_iterations=2)
     learner = ACIL(config, num_controllers=2, state_dim=2)
     learner.observe(np.array([1.0, 0.0]), 0, -2.0, np.array([0.0, 1.0]))
     learner.observe(np.array([0.0, 2.0]), 1, -4.0, np.array([1.0, 1.0]))
@@ -44,8 +45,8 @@ def test_one_critic_update_by_hand():
 
 
 def test_one_nac_step_is_regularised_natural_gradient_by_hand():
-    config = ACILConfig.paper(actor_step_size=0.09, fisher_regularization=0.1, critic_batch=1,
-                              critic_iterations=1, actor_batch=3, theta_init=[0.0, 0.0])
+    config = ACILConfig(features="identity", actor_step_size=0.09, fisher_regularization=0.1, critic_batch=1,
+                        critic_iterations=1, actor_batch=3, theta_init=[0.0, 0.0])
     learner = ACIL(config, num_controllers=2, state_dim=1)
     zero = np.zeros(1)
     learner.observe(zero, 0, 0.0, zero)  # critic batch with E = 0 leaves w = 0
@@ -62,8 +63,8 @@ def test_one_nac_step_is_regularised_natural_gradient_by_hand():
 
 
 def test_ac_step_is_plain_gradient():
-    config = ACILConfig.paper(algorithm="ac", actor_step_size=0.09, critic_batch=1, critic_iterations=1,
-                              actor_batch=3, theta_init=[0.0, 0.0])
+    config = ACILConfig(features="identity", algorithm="ac", actor_step_size=0.09, critic_batch=1,
+                        critic_iterations=1, actor_batch=3, theta_init=[0.0, 0.0])
     learner = ACIL(config, 2, 1)
     zero = np.zeros(1)
     for m, r in [(0, 0.0), (0, 1.0), (1, -1.0), (0, 2.0)]:
@@ -71,36 +72,37 @@ def test_ac_step_is_plain_gradient():
     np.testing.assert_allclose(learner.theta[0] - learner.theta[1], 0.12)  # 2 * 0.03 * 2
 
 
-def _trajectory(seed: int, config: ACILConfig) -> np.ndarray:
+SETTINGS = {"robust": {"variant": "robust"}, "paper": {"variant": "paper", "actor_step_size": 0.05}}
+
+
+def _trajectory(seed: int, settings: dict) -> np.ndarray:
     run = run_queue(QueueNetworkConfig(rates=(0.4, 0.3)), ("serve:0", "serve:1"),
-                    lambda m, d: ACIL(config, m, d), 5_000, seed, record_every=50)
+                    lambda m, d: build_acil("nac", m, d, settings), 5_000, seed, record_every=50)
     return np.array(run.probabilities)
 
 
 @pytest.mark.parametrize("variant", ["robust", "paper"])
 def test_same_seed_same_trajectory(variant):
-    config = ACILConfig() if variant == "robust" else ACILConfig.paper(actor_step_size=0.05)
-    a, b = _trajectory(3, config), _trajectory(3, config)
+    a, b = _trajectory(3, SETTINGS[variant]), _trajectory(3, SETTINGS[variant])
     np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(a, _trajectory(4, config))
+    assert not np.array_equal(a, _trajectory(4, SETTINGS[variant]))
     assert np.ptp(a[:, 0]) > 0  # it did learn something, so equality is not vacuous
 
 
 @pytest.mark.parametrize("variant", ["robust", "paper"])
 def test_checkpoint_round_trip_continues_identically(variant):
-    config = ACILConfig(theta_init=[0.3, 0.0, -0.2]) if variant == "robust" else ACILConfig.paper(
-        actor_step_size=0.05, theta_init=[0.3, 0.0, -0.2])
+    settings = {**SETTINGS[variant], "theta_init": [0.3, 0.0, -0.2]}
     rng = np.random.default_rng(0)
     transitions = [
         (rng.integers(0, 9, 2).astype(float), int(rng.integers(3)), -float(rng.integers(0, 20)),
          rng.integers(0, 9, 2).astype(float))
         for _ in range(2_000)
     ]
-    original = ACIL(config, 3, 2)
+    original = build_acil("nac", 3, 2, settings)
     cut = 1_237  # mid-batch, so the pending rows must survive too
     for t in transitions[:cut]:
         original.observe(*t)
-    restored = ACIL(config, 3, 2)
+    restored = build_acil("nac", 3, 2, settings)
     restored.load_state_dict(json.loads(json.dumps(original.state_dict())))
     for t in transitions[cut:]:
         original.observe(*t)
@@ -112,7 +114,11 @@ def test_checkpoint_round_trip_continues_identically(variant):
     assert original.state_dict() == restored.state_dict()
 
 
-def test_checkpoint_for_other_shape_is_refused():
-    learner = ACIL(ACILConfig(), 2, 2)
-    with pytest.raises(ValueError, match="controllers"):
-        ACIL(ACILConfig(), 3, 2).load_state_dict(learner.state_dict())
+def test_checkpoint_of_another_learner_is_refused_saying_why():
+    learner = build_acil("nac", 2, 2, {})
+    with pytest.raises(ValueError, match="controllers 2"):
+        build_acil("nac", 3, 2, {}).load_state_dict(learner.state_dict())
+    with pytest.raises(ValueError, match="addons"):
+        build_acil("nac", 2, 2, {"robust_addons": ["nlms", "quadratic"]}).load_state_dict(learner.state_dict())
+    with pytest.raises(ValueError, match="features 'quadratic'"):
+        ACIL(ACILConfig(), 2, 2).load_state_dict(learner.state_dict())

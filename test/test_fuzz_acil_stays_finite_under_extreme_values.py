@@ -5,9 +5,9 @@ quadratic features is inf; the learner's divergence guards (critic reset,
 actor step skipped) must keep theta, w and pi finite whatever arrives.
 
 The paper variant has no trust region, so a reward near the float maximum
-gives a finite theta step whose shift by max(theta) used to overflow to -inf
-after the finiteness guard; the guard now checks after the shift, and the
-float-maximum case below is its regression test. The stream fuzz of the
+gives a theta step at the edge of the floats; the actor's guard skips a step
+whose theta is not finite, and the float-maximum case below is its regression
+test. The stream fuzz of the
 paper variant stays below 1e150; the robust variant (the package default) is
 fuzzed up to the float maximum.
 """
@@ -20,7 +20,8 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.acil_addons import ADDON_NAMES, KestenGain
+from improper_ros.core.acil_variants import build_acil
 
 FUZZ = settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
@@ -47,23 +48,24 @@ def transitions(draw: st.DrawFn, value: st.SearchStrategy[float]) -> tuple:
 
 def run_and_check(algorithm: str, variant: str, features: str, stream: list) -> None:
     # short batches so that a 25-transition stream runs several critic and actor steps
-    config = ACILConfig(
-        algorithm=algorithm, variant=variant, features=features, actor_batch=3, critic_batch=2, critic_iterations=2
-    )
-    learner = ACIL(config, NUM_CONTROLLERS, STATE_DIM)
+    settings = {"variant": variant, "features": features, "actor_batch": 3, "critic_batch": 2, "critic_iterations": 2}
+    if variant == "robust" and features != "quadratic":
+        settings["robust_addons"] = [name for name in ADDON_NAMES if name != "quadratic"]
+    learner = build_acil(algorithm, NUM_CONTROLLERS, STATE_DIM, settings)
+    gains = [addon for addon in learner.addons if isinstance(addon, KestenGain)]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # overflow inside the update is expected; its result is not
         for state, controller, reward, next_state, probs, done in stream:
             learner.observe(state, controller, reward, next_state, probs, done=done)
             assert np.all(np.isfinite(learner.theta)), learner.theta
-            assert np.all(np.isfinite(learner.w)), learner.w
+            assert np.all(np.isfinite(learner.critic_weights())), learner.critic_weights()
             probabilities = learner.probabilities()
             assert np.all(np.isfinite(probabilities)) and abs(probabilities.sum() - 1.0) < 1e-9
-            assert np.all(np.isfinite(learner.gain))
+            assert all(np.all(np.isfinite(addon.gain)) for addon in gains)
 
 
 ALGORITHM = st.sampled_from(["nac", "ac"])
-FEATURES = st.sampled_from(["identity", "scaled", "quadratic", "bias"])
+FEATURES = st.sampled_from(["identity", "buffer_scaled", "scaled", "quadratic", "bias"])
 
 
 @FUZZ

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.mixer_core import MixerCore, carry_over_theta
 
@@ -87,23 +87,19 @@ def test_carry_over_keeps_kept_weights_and_starts_newcomers_at_their_mean() -> N
     assert carry_over_theta(theta, ["a", "b", "c"], ["x"]) == [0.0]
 
 
-def test_set_controllers_regrows_the_learner_keeping_theta_and_critic() -> None:
-    config = ACILConfig()
-    learner = ACIL(config, 2, 2)
-    learner.theta = np.array([0.5, -0.5])
-    learner.w = np.arange(learner.w.size, dtype=float)
+def test_set_controllers_resizes_the_learner_keeping_theta_and_critic() -> None:
+    learner = build_acil("nac", 2, 2, {"theta_init": [0.5, -0.5]})
+    critic = np.arange(learner.critic_weights().size, dtype=float)
+    learner.set_critic_weights(critic)
     core = MixerCore(["a", "b"], learner, command_timeout=1e9)
     core.on_command("a", 0, 0.0)
-
-    def build(theta):
-        return ACIL(ACILConfig(theta_init=theta), len(theta), 2)
-
-    core.set_controllers(["a", "b", "c"], build)
+    core.set_controllers(["a", "b", "c"])
     assert core.controllers == ["a", "b", "c"]
     np.testing.assert_allclose(core.learner.theta, [0.5, -0.5, 0.0])
-    np.testing.assert_array_equal(core.learner.w, np.arange(learner.w.size))
+    np.testing.assert_array_equal(core.learner.critic_weights(), critic)
+    assert core.learner.probabilities().shape == (3,)
     assert core.buffers[0].last_received == 0.0, "a kept controller keeps its freshness"
-    core.set_controllers(["c", "a"], build)
+    core.set_controllers(["c", "a"])
     np.testing.assert_allclose(core.learner.theta, [0.0, 0.5])
     with pytest.raises(ValueError):
-        core.set_controllers([], build)
+        core.set_controllers([])

@@ -57,7 +57,6 @@ def test_spge_update_steps_along_unbiased_gradient(antithetic: bool) -> None:
     for seed in range(3000):
         learner = SPGE(config, num_controllers=3, seed=seed)
         while learner.state.updates == 0:
-            assert learner.needs_reset
             np.testing.assert_allclose(learner.probabilities(), softmax(learner.perturbed_theta()))
             value = quadratic_value(learner.perturbed_theta())
             learner.observe(np.zeros(1), 0, value, np.zeros(1), done=True)
@@ -73,9 +72,11 @@ def test_spge_update_steps_along_unbiased_gradient(antithetic: bool) -> None:
 def test_rollout_closes_after_lt_plus_one_discounted_rewards() -> None:
     config = SPGEConfig(runs=1, rollouts=2, rollout_length=3, discount=0.5, learning_rate=1.0)
     learner = SPGE(config, num_controllers=2, seed=0)
+    asked = []
     for _ in range(4):
+        asked.append(learner.restart_probability())
         learner.observe(np.zeros(1), 0, 1.0, np.zeros(1))
-    assert learner.needs_reset
+    assert asked == [0.0, 0.0, 0.0, 1.0]  # the 4th (lt + 1 = 4) reward ends the rollout: restart after it
     assert learner.state.returns == [pytest.approx(1 + 0.5 + 0.25 + 0.125)]
 
 

@@ -1,118 +1,100 @@
-"""ACIL: Actor-Critic based Improper Learning (Algorithms 2 and 3 of the paper).
+"""ACIL: Actor-Critic based Improper Learning, Algorithms 2 (actor) and 3 (Critic-TD) of the paper.
 
-Symbols: theta (mixture weights), pi_theta = softmax(theta), psi(m) = e_m - pi,
-phi(s) critic features, w critic weights, V_w(s) = phi(s)^T w, TD error
-E_w(s, m, s') = r + gamma phi(s')^T w - phi(s)^T w, alpha actor step size,
-beta critic step size, lambda Fisher regularisation, gamma discount,
-B actor batch, H critic batch, T_c critic iterations per actor step,
-F = (1/B) sum psi psi^T the empirical Fisher.
+Symbols (named once): theta mixture weights, pi_theta = softmax(theta), psi(m) = e_m - pi the
+score, phi(s) critic features, w critic weights, V_w(s) = phi(s)^T w, the TD error
+E_w(s, m, s') = r + gamma phi(s')^T w - phi(s)^T w, alpha actor step size, beta critic step size,
+lambda Fisher regularisation, gamma discount, B actor batch, H critic batch, T_c critic
+iterations, F = (1/B) sum psi psi^T the empirical Fisher, rho the restart distribution,
+P_bar = gamma P + (1 - gamma) rho the actor's kernel, T_hat the output iterate.
 
-The paper's loop is written as an online state machine: each call to
-observe() feeds one transition of a single trajectory. A cycle is
+The paper's loop, written as an online state machine fed one transition of one trajectory per
+observe() call. Cycle t (one outer iteration of Alg. 2):
 
-  critic phase: T_c batches of H transitions; after each batch
-                w <- w + beta/H sum E_w(s, m, s') phi(s)        (Alg. 3)
-  actor phase:  B transitions with w frozen; then
-                AC:  theta <- theta + alpha/B sum E_w psi(m)
-                NAC: theta <- theta + (F + lambda I)^-1 alpha/B sum E_w psi(m)
+  critic (Alg. 3)  w_0; then T_c times: H transitions s' ~ P under pi_theta_t,
+                   w_{k+1} = w_k + beta/H sum E_{w_k}(s, m, s') phi(s)
+  actor (Alg. 2)   B transitions s' ~ P_bar under pi_theta_t, w_t = w_{T_c} frozen;
+                   AC:  theta_{t+1} = theta_t + alpha/B sum E_{w_t} psi(m)
+                   NAC: theta_{t+1} = theta_t + (F + lambda I)^-1 alpha/B sum E_{w_t} psi(m)
+  output           theta_T_hat, T_hat uniform on {1, ..., T}
 
-`variant="paper"` is exactly that update (empirical F, plain TD(0) critic,
-the actor sees only its own B transitions). `variant="robust"` (the default)
-deviates as follows; none moves the fixed point of the actor (E[E_w psi] = 0):
+Where the paper is silent, ACILConfig names the choice; each default is the paper's reading:
 
-- normalised critic step (NLMS): the batch step is divided by the batch's
-  mean ||phi(s)||^2, so a growing queue cannot blow the critic up;
-- the actor batch is the whole cycle: the critic phase's T_c*H transitions
-  were drawn from the same pi as the actor phase's B, so they are scored too
-  (with the w reached at the end of the cycle). With the defaults that is 100
-  transitions per actor step instead of 50, for free; w being fitted on part
-  of them is a small bias we measured as harmless;
-- standardised TD errors in the actor batch: E_w is centred and divided by
-  its batch standard deviation, making alpha a step in theta-space whatever
-  the reward scale, and the centring acts as a baseline;
-- sign-agreement step-size gains (Kesten's rule, made two-sided so it can
-  track, per coordinate as in Rprop): each theta_m's step is multiplied by a
-  gain in [min_gain, 1], times 1.2 when two consecutive actor steps move
-  theta_m the same way (still far from the optimum, or the optimum moved) and
-  times 0.7 when they disagree (noise around the optimum). Under pure noise
-  log(gain) then drifts down by only ~0.09 per step, so the mixture averages
-  ~10-30 noisy steps before it settles; the earlier 1.5/0.5 collapsed in ~7
-  and froze the mixture at a random offset of ~0.02, which near-critical
-  queues (rho = 0.8) pay for with 3-10% more backlog;
-- trust region: no coordinate of theta moves more than 0.15 per actor step.
-  The natural step can reach alpha/lambda = 10 when pi is skewed, and one jump
-  into an unstable mixture builds a backlog that takes thousands of slots to
-  drain; with the gain at 1, 0.15/step still crosses the simplex in tens of
-  steps, well inside the convergence budget.
+- critic_init, w_0 of every cycle: "zero" (Alg. 3 initialises w_0 at every call, to a value the
+  paper does not give; zero is the only value it could mean) or "warm" (w_0 = the previous
+  cycle's w_T_c).
+- restart, where s' ~ P_bar's restarts come from: "rho" (the actor's next state is drawn from
+  rho with probability 1 - gamma, as Alg. 2 writes; rho is the environment's initial-state
+  distribution, e.g. empty queues) or "none" (one trajectory: Sec. 4 says ACIL "does not require
+  a forced reset along the run"). The learner only says when (restart_probability()); the
+  driver that owns the environment draws and resets.
+- output_iterate: "uniform" (theta_T_hat, a uniformly drawn iterate, by reservoir sampling with
+  the learner's own seeded generator) or "last" (theta_T).
 
-Defaults (quadratic features, T_c = 2) were chosen on the 2-queue system with
-{serve:0, serve:1}: quadratic phi makes V_w able to represent the convex
-backlog cost, which sharpened the final mixture; T_c = 2 with warm-started w
-leaves more of each cycle to the actor. See test/test_queue_learning_*.py
-for what they achieve.
+Episodes: a transition with done = True bootstraps nothing (1 - done multiplies gamma); the
+paper's queue tasks are continuing (done is never set), so this changes nothing there.
+Divergence guards: a critic step that leaves the floats resets w to zero (counted in stats), an
+actor step that would make theta non-finite is skipped; in the finite regime neither acts.
 
-Both variants warm-start w from the previous cycle (the paper re-initialises
-w_0 but does not say to what; warm starting is what makes short critic phases
-work). Neither restarts the chain to rho: transitions come from one trajectory.
+Add-ons (core.acil_addons) plug into four named points of the two steps; with none, this is
+exactly Alg. 2-3 (test/test_acil_is_the_papers_algorithm.py checks it against a literal
+transcription). Live changes of the configuration (update_config) wait for the next cycle
+boundary, so a batch is never judged by two batch sizes.
 """
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-from improper_ros.core.features import feature_dim, make_features
+from improper_ros.core.acil_addons import Addon
+from improper_ros.core.features import FEATURE_KINDS, feature_dim, make_features
 from improper_ros.core.mixture import softmax
+from improper_ros.core.rows import decode_rows, encode_rows
 
 ALGORITHMS = ("nac", "ac")
-VARIANTS = ("robust", "paper")
+CRITIC_INITS = ("zero", "warm")
+RESTARTS = ("rho", "none")
+OUTPUT_ITERATES = ("uniform", "last")
+# fields whose change alters the critic's shape or meaning: fixed for a learner's life
+SHAPE_FIELDS = ("features", "feature_scale")
 
 
 @dataclass
 class ACILConfig:
-    algorithm: str = "nac"
-    variant: str = "robust"
-    actor_step_size: float = 1.0  # alpha
-    critic_step_size: float = 0.5  # beta
+    """Alg. 2-3's inputs; the defaults are the paper's (appendix, "Choice of hyperparameters")."""
+
+    algorithm: str = "nac"  # 'AC' or 'NAC'
+    actor_step_size: float = 1e-4  # alpha
+    critic_step_size: float = 1e-3  # beta
     fisher_regularization: float = 0.1  # lambda
     discount: float = 0.9  # gamma
     actor_batch: int = 50  # B
-    critic_batch: int = 25  # H
-    critic_iterations: int = 2  # T_c
-    features: str = "quadratic"
-    feature_scale: float = 10.0
-    theta_init: list[float] | None = None
-    min_gain: float = 0.005  # robust only: floor of the sign-agreement step gain
-
-    @classmethod
-    def paper(cls, **overrides: Any) -> ACILConfig:
-        """The paper's queueing hyperparameters (appendix, 'Choice of hyperparameters')."""
-        settings = dict(
-            variant="paper", actor_step_size=1e-4, critic_step_size=1e-3,
-            fisher_regularization=0.1, discount=0.9, actor_batch=50, critic_batch=30,
-            critic_iterations=20, features="identity", feature_scale=1.0,
-        )
-        settings.update(overrides)
-        return cls(**settings)
+    critic_batch: int = 30  # H
+    critic_iterations: int = 20  # T_c
+    features: str = "buffer_scaled"  # phi
+    feature_scale: float = 1000.0  # the queue buffer, which "is used to normalize ||phi(s)||"
+    theta_init: list[float] | None = None  # None: theta_0 = (1, ..., 1)
+    critic_init: str = "zero"
+    restart: str = "rho"
+    output_iterate: str = "uniform"
+    seed: int = 0  # of the output iterate's draw
 
     def validate(self) -> None:
         """Raise ValueError naming the first bad field."""
-        if self.algorithm not in ALGORITHMS:
-            raise ValueError(f"algorithm must be one of {ALGORITHMS}, got {self.algorithm!r}")
-        if self.variant not in VARIANTS:
-            raise ValueError(f"variant must be one of {VARIANTS}, got {self.variant!r}")
-        for name in ("actor_step_size", "critic_step_size"):
+        choices = {"algorithm": ALGORITHMS, "features": FEATURE_KINDS, "critic_init": CRITIC_INITS,
+                   "restart": RESTARTS, "output_iterate": OUTPUT_ITERATES}
+        for name, allowed in choices.items():
+            if getattr(self, name) not in allowed:
+                raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
+        for name in ("actor_step_size", "critic_step_size", "fisher_regularization", "feature_scale"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
-        if not (np.isfinite(self.fisher_regularization) and self.fisher_regularization > 0):
-            raise ValueError("fisher_regularization must be positive (it keeps F + lambda I invertible)")
         if not 0.0 <= self.discount < 1.0:
             raise ValueError(f"discount must be in [0, 1), got {self.discount!r}")
-        if not 0.0 < self.min_gain <= 1.0:
-            raise ValueError(f"min_gain must be in (0, 1], got {self.min_gain!r}")
         for name in ("actor_batch", "critic_batch", "critic_iterations"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"{name} must be at least 1, got {getattr(self, name)!r}")
@@ -124,47 +106,75 @@ class ACILState:
 
     theta: list[float]
     w: list[float]
-    phase: str = "critic"  # "critic" or "actor"
-    critic_iteration: int = 0
-    batch: list[list[float]] = field(default_factory=list)  # rows: s, m, r, s', p, done
+    phase: str = "critic"  # of the cycle in progress: "critic" or "actor"
+    critic_iteration: int = 0  # k of Alg. 3
+    rows: list[list[Any]] = field(default_factory=list)  # the batch in progress: s, m, r, s', p, done
     steps: int = 0
-    actor_updates: int = 0
+    actor_updates: int = 0  # t of Alg. 2
     critic_resets: int = 0
     last_td_scale: float = 0.0
-    gain: list[float] = field(default_factory=list)
-    last_direction: list[float] = field(default_factory=list)
-    cycle: list[list[float]] = field(default_factory=list)  # robust: critic-phase rows kept for the actor
+    output_theta: list[float] = field(default_factory=list)
+    output_rng: dict[str, Any] = field(default_factory=dict)
+    addons: dict[str, Any] = field(default_factory=dict)
+    fingerprint: dict[str, Any] = field(default_factory=dict)
 
 
 class ACIL:
-    """Online ACIL learner over num_controllers controllers (implements Learner)."""
+    """Online ACIL over num_controllers controllers (implements core.learner.Learner)."""
 
-    def __init__(self, config: ACILConfig, num_controllers: int, state_dim: int) -> None:
+    def __init__(self, config: ACILConfig, num_controllers: int, state_dim: int,
+                 addons: Sequence[Addon] = ()) -> None:
         config.validate()
         self.config = config
-        self.num_controllers = num_controllers
+        self._pending: ACILConfig | None = None
+        self.addons = list(addons)
         self.state_dim = state_dim
         self._phi = make_features(config.features, state_dim, config.feature_scale)
         theta = np.ones(num_controllers) if config.theta_init is None else np.asarray(config.theta_init, float)
         if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
             raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {config.theta_init!r}")
-        self.theta = theta.copy()
+        self._theta = theta.copy()
+        self._probs = softmax(self._theta)
         self.w = np.zeros(feature_dim(config.features, state_dim))
-        self._probs = softmax(self.theta)
         self.phase = "critic"
         self.critic_iteration = 0
+        self._rows: list[tuple] = []
         self.steps = 0
         self.actor_updates = 0
         self.critic_resets = 0
         self.last_td_scale = 0.0
-        self.gain = np.ones(num_controllers)
-        self._last_direction = np.zeros(num_controllers)
-        self._rows: list[tuple] = []
-        self._cycle: list[tuple] = []  # robust: this cycle's critic-phase transitions
+        self._output_rng = np.random.default_rng(config.seed)
+        self._output_theta = self._theta.copy()
+        for addon in self.addons:
+            addon.resize(num_controllers)
 
-    # --- Learner protocol -------------------------------------------------
+    # --- the learner protocol -----------------------------------------------
+    @property
+    def theta(self) -> np.ndarray:
+        return self._theta.copy()
+
+    @property
+    def num_controllers(self) -> int:
+        return self._theta.size
+
     def probabilities(self) -> np.ndarray:
         return self._probs
+
+    def output_probabilities(self) -> np.ndarray:
+        return softmax(self._output_theta if self.config.output_iterate == "uniform" else self._theta)
+
+    def critic_weights(self) -> np.ndarray:
+        return self.w.copy()
+
+    def set_critic_weights(self, weights: np.ndarray) -> None:
+        weights = np.asarray(weights, dtype=float)
+        if weights.shape != self.w.shape:
+            raise ValueError(f"critic has {self.w.size} weights, got {weights.size}")
+        self.w = weights.copy()
+
+    def restart_probability(self) -> float:
+        # P_bar restarts the actor's samples only; Alg. 3's critic samples follow P
+        return 1.0 - self.config.discount if self.config.restart == "rho" and self.phase == "actor" else 0.0
 
     def observe(
         self,
@@ -178,7 +188,7 @@ class ACIL:
         self._rows.append((state, controller, reward, next_state, probs_used, done))
         self.steps += 1
         critic = self.phase == "critic"
-        if len(self._rows) != (self.config.critic_batch if critic else self.config.actor_batch):
+        if len(self._rows) < (self.config.critic_batch if critic else self.config.actor_batch):
             return
         # Extreme inputs may overflow inside a batch step; the steps' own guards (critic reset,
         # actor step skipped) decide what to do with a non-finite result, so numpy need not warn.
@@ -188,121 +198,139 @@ class ACIL:
             else:
                 self._actor_step()
 
-    # --- the two updates --------------------------------------------------
-    def _td_errors(self, rows: list[tuple] | None = None) -> tuple[np.ndarray, np.ndarray]:
-        states, _, rewards, next_states, _, dones = zip(*(self._rows if rows is None else rows), strict=True)
-        both = self._phi(np.asarray(states + next_states, dtype=float))  # one feature call for s and s'
-        phi, phi_next = both[: len(states)], both[len(states) :]
-        bootstrap = self.config.discount * (1.0 - np.asarray(dones, dtype=float))
-        td = np.asarray(rewards, dtype=float) + bootstrap * (phi_next @ self.w) - phi @ self.w
-        return td, phi
+    def resize(self, theta: Sequence[float]) -> None:
+        theta = np.asarray(theta, dtype=float)
+        if theta.ndim != 1 or theta.size < 1 or not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta must be finite weights, one per controller, got {theta!r}")
+        self._theta = theta.copy()
+        self._probs = softmax(self._theta)
+        self._output_theta = self._theta.copy()
+        self._rows.clear()  # they hold the old controllers' indices and probabilities
+        for addon in self.addons:
+            addon.resize(theta.size)
 
+    def stats(self) -> dict[str, float]:
+        return {"td_error_scale": self.last_td_scale, "critic_norm": float(np.linalg.norm(self.w)),
+                "steps": float(self.steps), "actor_updates": float(self.actor_updates),
+                "critic_resets": float(self.critic_resets), "pending": float(self.pending_transitions())}
+
+    def pending_transitions(self) -> int:
+        """Transitions held for a step not yet taken (bounded by one cycle)."""
+        return len(self._rows) + sum(addon.pending() for addon in self.addons)
+
+    def update_config(self, config: ACILConfig) -> None:
+        """Take a new configuration at the next cycle boundary (at once if the learner is at one)."""
+        config.validate()
+        changed = [name for name in SHAPE_FIELDS if getattr(config, name) != getattr(self.config, name)]
+        if changed:
+            raise ValueError(f"{', '.join(changed)} cannot change while learning (it changes the critic)")
+        self._pending = replace(config)
+        if self.phase == "critic" and self.critic_iteration == 0 and not self._rows:
+            self._begin_cycle()
+
+    # --- Alg. 3: one critic batch -------------------------------------------
     def _critic_step(self) -> None:
-        td, phi = self._td_errors()
-        direction = td @ phi / len(td)
-        if self.config.variant == "robust":
-            direction /= np.mean(np.einsum("ij,ij->i", phi, phi)) + 1e-8
+        td, phi = self._td_errors(self._rows)
+        direction = td @ phi / len(td)  # (1/H) sum E_w phi(s)
+        for addon in self.addons:
+            direction = addon.critic_direction(direction, phi)
         w = self.w + self.config.critic_step_size * direction
         if not np.all(np.isfinite(w)):
             # divergence guard: a critic that left the floats is worth nothing
             w = np.zeros_like(self.w)
             self.critic_resets += 1
         self.w = w
-        if self.config.variant == "robust":
-            self._cycle.extend(self._rows)
-        self._rows.clear()
+        for addon in self.addons:
+            addon.critic_rows_done(self._rows)
+        self._rows = []
         self.critic_iteration += 1
-        if self.critic_iteration == self.config.critic_iterations:
+        if self.critic_iteration >= self.config.critic_iterations:
             self.phase, self.critic_iteration = "actor", 0
 
+    # --- Alg. 2: one actor step ---------------------------------------------
     def _actor_step(self) -> None:
-        # robust: the critic phase's transitions were drawn from the same pi, so they
-        # serve the actor too (with the final w of the cycle): more data per step
-        rows = self._cycle + self._rows if self.config.variant == "robust" else self._rows
+        rows = self._rows
+        for addon in self.addons:
+            rows = addon.actor_rows(rows)
         td, _ = self._td_errors(rows)
-        probs = self._probs
-        psi = -np.array([probs if p is None else p for _, _, _, _, p, _ in rows], dtype=float)
-        psi[np.arange(len(rows)), [row[1] for row in rows]] += 1.0
+        probs = np.array([self._probs if p is None else p for _, _, _, _, p, _ in rows], dtype=float)
+        psi = -probs
+        psi[np.arange(len(rows)), [row[1] for row in rows]] += 1.0  # psi(m) = e_m - pi
         self.last_td_scale = float(np.std(td))
-        if self.config.variant == "robust":
-            td = (td - td.mean()) / (td.std() + 1e-8)
-        gradient = self.config.actor_step_size * (td @ psi) / len(td)
+        for addon in self.addons:
+            td = addon.actor_td(td)
+        step = self.config.actor_step_size * (td @ psi) / len(td)  # alpha/B sum E_w psi(m)
         if self.config.algorithm == "nac":
-            fisher = psi.T @ psi / len(td)
-            gradient = np.linalg.solve(fisher + self.config.fisher_regularization * np.eye(len(probs)), gradient)
-        if self.config.variant == "robust":
-            gradient = self._adapt_gain(gradient)
-            # trust region: a jump into an unstable mixture builds a backlog that
-            # takes thousands of slots to drain, far more than a slower approach costs
-            size = np.abs(gradient).max()
-            if size > self._MAX_STEP:
-                gradient *= self._MAX_STEP / size
-        theta = self.theta + gradient
-        theta = theta - theta.max()  # softmax is shift-invariant; keep numbers small
-        # checked after the shift: the subtraction itself can overflow to -inf
+            fisher = psi.T @ psi / len(td)  # F_t
+            step = np.linalg.solve(fisher + self.config.fisher_regularization * np.eye(psi.shape[1]), step)
+        for addon in self.addons:
+            step = addon.actor_step(step)
+        theta = self._theta + step
         if np.all(np.isfinite(theta)):
-            self.theta = theta
-            self._probs = softmax(self.theta)
+            self._theta = theta
+            self._probs = softmax(theta)
             self.actor_updates += 1
-        self._rows.clear()
-        self._cycle.clear()
+            # reservoir sampling: after t updates each of theta_1..theta_t is the output w.p. 1/t
+            if self._output_rng.random() * self.actor_updates < 1.0:
+                self._output_theta = theta.copy()
+        self._rows = []
         self.phase = "critic"
+        self._begin_cycle()
 
-    _GAIN_UP, _GAIN_DOWN = 1.2, 0.7
-    _MAX_STEP = 0.15
+    def _begin_cycle(self) -> None:
+        if self._pending is not None:
+            self.config, self._pending = self._pending, None
+        if self.config.critic_init == "zero":
+            self.w = np.zeros_like(self.w)  # Alg. 3's "Initialize: w_0" at every call
 
-    def _adapt_gain(self, step: np.ndarray) -> np.ndarray:
-        agreement = np.sign(step * self._last_direction)
-        factor = np.where(agreement > 0, self._GAIN_UP, np.where(agreement < 0, self._GAIN_DOWN, 1.0))
-        self.gain = np.clip(self.gain * factor, self.config.min_gain, 1.0)
-        self._last_direction = step
-        return self.gain * step
+    def _td_errors(self, rows: list[tuple]) -> tuple[np.ndarray, np.ndarray]:
+        """E_w(s, m, s') of every row with the current w, and phi(s)."""
+        states, _, rewards, next_states, _, dones = zip(*rows, strict=True)
+        both = self._phi(np.asarray(states + next_states, dtype=float))  # one feature call for s and s'
+        phi, phi_next = both[: len(states)], both[len(states):]
+        bootstrap = self.config.discount * (1.0 - np.asarray(dones, dtype=float))
+        td = np.asarray(rewards, dtype=float) + bootstrap * (phi_next @ self.w) - phi @ self.w
+        return td, phi
 
-    # --- checkpointing ----------------------------------------------------
+    # --- checkpointing ------------------------------------------------------
+    def fingerprint(self) -> dict[str, Any]:
+        """What a checkpoint must match to be this learner's: the algorithm's kind and the critic's shape."""
+        return {"learner": "acil", "addons": [addon.name for addon in self.addons],
+                "features": self.config.features, "feature_scale": self.config.feature_scale,
+                "controllers": self.num_controllers, "critic": int(self.w.size)}
+
     def state_dict(self) -> dict[str, Any]:
         return asdict(ACILState(
-            theta=self.theta.tolist(), w=self.w.tolist(), phase=self.phase,
-            critic_iteration=self.critic_iteration, batch=_encode_rows(self._rows),
-            cycle=_encode_rows(self._cycle), steps=self.steps,
+            theta=self._theta.tolist(), w=self.w.tolist(), phase=self.phase,
+            critic_iteration=self.critic_iteration, rows=encode_rows(self._rows), steps=self.steps,
             actor_updates=self.actor_updates, critic_resets=self.critic_resets,
-            last_td_scale=self.last_td_scale, gain=self.gain.tolist(),
-            last_direction=self._last_direction.tolist(),
+            last_td_scale=self.last_td_scale, output_theta=self._output_theta.tolist(),
+            output_rng=self._output_rng.bit_generator.state,
+            addons={addon.name: addon.state_dict() for addon in self.addons},
+            fingerprint=self.fingerprint(),
         ))
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        restored = ACILState(**state)
-        theta = np.asarray(restored.theta, dtype=float)
-        w = np.asarray(restored.w, dtype=float)
-        if theta.shape != self.theta.shape or w.shape != self.w.shape:
-            raise ValueError(
-                f"checkpoint is for {theta.size} controllers / {w.size} features, "
-                f"this learner has {self.theta.size} / {self.w.size}"
-            )
-        self.theta, self.w = theta, w
-        self._probs = softmax(theta)
+        try:
+            restored = ACILState(**state)
+        except TypeError as error:
+            raise ValueError(f"not an ACIL checkpoint: {error}") from None
+        mine = self.fingerprint()
+        theirs = restored.fingerprint or {}
+        differs = [f"{key} {theirs.get(key)!r} (this learner: {value!r})" for key, value in mine.items()
+                   if theirs.get(key) != value]
+        if differs:
+            raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        self._theta = np.asarray(restored.theta, dtype=float)
+        self._probs = softmax(self._theta)
+        self.w = np.asarray(restored.w, dtype=float)
         self.phase, self.critic_iteration = restored.phase, restored.critic_iteration
-        self._rows = _decode_rows(restored.batch)
-        self._cycle = _decode_rows(restored.cycle)
+        self._rows = decode_rows(restored.rows)
         self.steps, self.actor_updates = restored.steps, restored.actor_updates
         self.critic_resets, self.last_td_scale = restored.critic_resets, restored.last_td_scale
-        self.gain = np.asarray(restored.gain, dtype=float) if restored.gain else np.ones(self.num_controllers)
-        self._last_direction = (
-            np.asarray(restored.last_direction, dtype=float)
-            if restored.last_direction else np.zeros(self.num_controllers)
-        )
+        self._output_theta = np.asarray(restored.output_theta or restored.theta, dtype=float)
+        if restored.output_rng:
+            self._output_rng.bit_generator.state = restored.output_rng
+        for addon in self.addons:
+            addon.load_state_dict(restored.addons.get(addon.name, {}))
 
-
-def _encode_rows(rows: list[tuple]) -> list[list[Any]]:
-    return [
-        [list(map(float, s)), int(m), float(r), list(map(float, s2)),
-         None if p is None else list(map(float, p)), bool(d)]
-        for s, m, r, s2, p, d in rows
-    ]
-
-
-def _decode_rows(rows: list[list[Any]]) -> list[tuple]:
-    return [
-        (np.asarray(s, dtype=float), int(m), float(r), np.asarray(s2, dtype=float),
-         None if p is None else np.asarray(p, dtype=float), bool(d))
-        for s, m, r, s2, p, d in rows
-    ]

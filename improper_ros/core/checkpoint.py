@@ -59,11 +59,11 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any] | None:
     return payload
 
 
-def set_aside(path: str | os.PathLike) -> Path:
-    """Rename an unusable checkpoint to <name>.corrupt-<n> so the next save cannot destroy the evidence."""
+def set_aside(path: str | os.PathLike, reason: str = "corrupt") -> Path:
+    """Rename an unusable checkpoint to <name>.<reason>-<n> so the next save cannot destroy it."""
     target = Path(path)
     n = 0
-    while (aside := target.with_name(f"{target.name}.corrupt-{n}")).exists():
+    while (aside := target.with_name(f"{target.name}.{reason}-{n}")).exists():
         n += 1
     os.replace(target, aside)
     return aside

@@ -12,7 +12,7 @@ import numpy as np
 
 FeatureMap = Callable[[np.ndarray], np.ndarray]
 
-FEATURE_KINDS = ("identity", "scaled", "quadratic", "bias")
+FEATURE_KINDS = ("identity", "buffer_scaled", "scaled", "quadratic", "bias")
 
 
 def _upper_triangle(states: np.ndarray) -> np.ndarray:
@@ -23,8 +23,11 @@ def _upper_triangle(states: np.ndarray) -> np.ndarray:
 def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) -> FeatureMap:
     """Build phi for states of size state_dim.
 
-    - identity: phi(s) = s (the paper's queue setting)
-    - scaled: phi(s) = s / scale
+    - identity: phi(s) = s, the appendix's "phi(s) = s" read literally
+    - buffer_scaled: phi(s) = s / scale with scale = the queue buffer (1000 in the paper): the
+      appendix's buffer "used to normalize ||phi(s)||_2", the reading the theorems need
+      (sup ||phi|| <= 1 holds whenever the total backlog is at most the buffer)
+    - scaled: phi(s) = s / scale, the same map for any scale
     - bias: phi(s) = [s / scale, 1]
     - quadratic: phi(s) = [upper triangle of x x^T, x, 1] with x = s / scale;
       exact for the value of a linear system under a mixture of linear gains.
@@ -34,7 +37,7 @@ def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) ->
         raise ValueError(f"feature_scale must be positive and finite, got {scale!r}")
     if kind == "identity":
         return lambda states: np.asarray(states, dtype=float)
-    if kind == "scaled":
+    if kind in ("buffer_scaled", "scaled"):
         return lambda states: np.asarray(states, dtype=float) / scale_arr
     if kind == "bias":
         def bias(states: np.ndarray) -> np.ndarray:
@@ -53,7 +56,7 @@ def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) ->
 
 def feature_dim(kind: str, state_dim: int) -> int:
     """Length of phi(s) for the given kind."""
-    if kind in ("identity", "scaled"):
+    if kind in ("identity", "buffer_scaled", "scaled"):
         return state_dim
     if kind == "bias":
         return state_dim + 1

@@ -1,4 +1,4 @@
-"""What every mixture learner offers, so nodes and experiments can swap them.
+"""What every mixture learner offers, so nodes and experiments can swap them without probing.
 
 A learner owns theta (and whatever it estimates); it never samples. The caller
 samples a controller from probabilities() (possibly restricted to the fresh
@@ -7,14 +7,42 @@ controllers) and reports back, one tick at a time, what happened.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any, Protocol
 
 import numpy as np
 
 
 class Learner(Protocol):
+    """ACIL, SPGE, EXP3 and the fixed mixture all implement this (core.learners builds them by name)."""
+
+    @property
+    def theta(self) -> np.ndarray:
+        """The softmax weights of the mixture being learned: pi = softmax(theta) (a copy)."""
+
     def probabilities(self) -> np.ndarray:
         """The mixture the caller should sample the next controller from."""
+
+    def output_probabilities(self) -> np.ndarray:
+        """The algorithm's answer so far: what it would return if stopped now.
+
+        ACIL as in the paper: pi of a uniformly drawn iterate theta_T^ (or the last one,
+        by option); SPGE: pi_theta without its exploration perturbation.
+        """
+
+    def critic_weights(self) -> np.ndarray | None:
+        """The critic's weights w (a copy), or None for a learner without a critic."""
+
+    def set_critic_weights(self, weights: np.ndarray) -> None:
+        """Take over a critic of the same shape (the critic values states, not controllers)."""
+
+    def restart_probability(self) -> float:
+        """Probability that the coming transition's next state should be drawn from rho.
+
+        An in-process driver that can reset its environment honours it (ACIL's actor
+        phase samples s' ~ P_bar = gamma P + (1 - gamma) rho; SPGE starts every rollout
+        from s_0 ~ mu); a continuing system (a robot, the ROS graph) cannot, and ignores it.
+        """
 
     def observe(
         self,
@@ -33,8 +61,31 @@ class Learner(Protocol):
         last state of it, and the next transition starts afresh.
         """
 
+    def resize(self, theta: Sequence[float]) -> None:
+        """Continue over len(theta) controllers from these weights (controllers added or removed).
+
+        What does not depend on the controllers (the critic, counters) is kept; transitions
+        in flight refer to the old indices and are dropped.
+        """
+
+    def stats(self) -> dict[str, float]:
+        """Numbers for diagnostics and the mixer/learning topic (steps, updates, TD scale, ...)."""
+
     def state_dict(self) -> dict[str, Any]:
         """Everything that must survive a restart, as plain python/lists."""
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Restore what state_dict() returned."""
+        """Restore what state_dict() returned; ValueError (nothing changed) if it is another learner's."""
+
+
+class WithoutCritic:
+    """The protocol's critic and restart parts for learners that have neither (EXP3, fixed, SPGE's critic)."""
+
+    def critic_weights(self) -> None:
+        return None
+
+    def set_critic_weights(self, weights: np.ndarray) -> None:
+        raise ValueError(f"{type(self).__name__} has no critic")
+
+    def restart_probability(self) -> float:
+        return 0.0

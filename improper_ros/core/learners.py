@@ -2,6 +2,7 @@
 
 The mixer node and the experiments both go through here, so a parameter
 means the same thing in a YAML file, on the command line and in a test.
+Settings a learner does not use are ignored; a setting that is None is unset.
 """
 
 from __future__ import annotations
@@ -9,42 +10,19 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any
 
-from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.learner import Learner
 
 LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 
 _SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
-# the ACILConfig fields a settings mapping may carry (all but algorithm and theta_init)
-ACIL_FIELDS = (
-    "variant",
-    "actor_step_size",
-    "critic_step_size",
-    "fisher_regularization",
-    "discount",
-    "actor_batch",
-    "critic_batch",
-    "critic_iterations",
-    "features",
-    "feature_scale",
-    "min_gain",
-)
-
-
-def acil_config(algorithm: str, settings: Mapping[str, Any]) -> ACILConfig:
-    """ACILConfig from settings; with variant=paper, unset fields take the paper's values."""
-    chosen = {k: settings[k] for k in ACIL_FIELDS if settings.get(k) is not None}
-    theta = settings.get("theta_init")
-    chosen["theta_init"] = list(theta) if theta else None
-    base = ACILConfig.paper if chosen.get("variant") == "paper" else ACILConfig
-    return base(algorithm=algorithm, **chosen)
 
 
 def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any]) -> Learner:
     """A learner for `algorithm`; raises ValueError with the reason for bad settings."""
     if algorithm in ("nac", "ac"):
-        return ACIL(acil_config(algorithm, settings), num_controllers, state_dim)
+        return build_acil(algorithm, num_controllers, state_dim, settings)
     if algorithm == "spge":
         from improper_ros.core.spge import SPGE, SPGEConfig
 
@@ -61,9 +39,11 @@ def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings:
             probs = [1.0 / num_controllers] * num_controllers
         return FixedMixture(probs, num_controllers)
     if algorithm == "exp3":
+        theta = settings.get("theta_init")
         return Exp3(
             num_controllers,
             learning_rate=float(settings.get("exp3_learning_rate") or 0.01),
             exploration=float(settings.get("exp3_exploration") or 0.05),
+            log_weights=list(theta) if theta else None,
         )
     raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")

@@ -32,7 +32,7 @@ Safety rules, per DESIGN.md:
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -96,14 +96,6 @@ class LockSet:
 
     def any_engaged(self, now: float) -> bool:
         return any(self.engaged(name, now) for name in self._value)
-
-
-def theta_of(learner: Learner) -> np.ndarray:
-    """The learner's softmax weights (EXP3's log-weights; log pi for learners without weights)."""
-    for attribute in ("theta", "log_weights"):
-        if hasattr(learner, attribute):
-            return np.asarray(getattr(learner, attribute), dtype=float).copy()
-    return np.log(np.maximum(learner.probabilities(), 1e-12))
 
 
 def carry_over_theta(theta: np.ndarray, old: Sequence[str], new: Sequence[str]) -> list[float]:
@@ -293,27 +285,19 @@ class MixerCore:
         return self._forward(tick, chosen, probs, self.buffers[chosen].answer_for(tick), now)
 
     # --- run-time changes ---------------------------------------------------
-    def set_controllers(self, controllers: list[str], build_learner: Callable[[list[float]], Learner]) -> None:
+    def set_controllers(self, controllers: list[str]) -> None:
         """Add or remove controllers (cmd_vel_mux style) without forgetting what was learned.
 
-        Kept controllers keep their buffers and weights (carry_over_theta); the
-        learner is rebuilt for the new size by build_learner(theta) and gets the
-        old critic weights when their shape still fits (the critic values
-        states, not controllers). Transitions in flight refer to the old
-        indices and probabilities, so they are dropped (at most a batch).
+        Kept controllers keep their buffers and weights (carry_over_theta); the learner resizes in
+        place (Learner.resize: the critic values states, not controllers, and is kept).
+        Transitions in flight refer to the old indices and probabilities, so they are dropped
+        (at most a batch).
         """
         self._check_controllers(controllers, self.fallback_controller)
         old = self.controllers
         buffers = dict(zip(old, self.buffers, strict=True))
         if self.learner is not None:
-            previous = self.learner
-            self.learner = build_learner(carry_over_theta(theta_of(previous), old, controllers))
-            old_w, new_w = getattr(previous, "w", None), getattr(self.learner, "w", None)
-            if old_w is not None and new_w is not None and np.shape(old_w) == np.shape(new_w):
-                self.learner.w = np.array(old_w, dtype=float)
-            for counter in ("steps", "actor_updates"):
-                if hasattr(previous, counter) and hasattr(self.learner, counter):
-                    setattr(self.learner, counter, getattr(previous, counter))
+            self.learner.resize(carry_over_theta(self.learner.theta, old, controllers))
         self.controllers = list(controllers)
         self.buffers = [buffers.get(name) or CommandBuffer() for name in controllers]
         self.assembler.reset()
@@ -406,18 +390,20 @@ class MixerCore:
         }
 
     def restore(self, payload: Mapping[str, Any], algorithm: str) -> None:
-        """Restore checkpoint(); ValueError (nothing changed) when it is for another mixer."""
+        """Restore checkpoint(); ValueError saying why (and nothing changed) when it is another mixer's."""
         if payload.get("controllers") != self.controllers:
             raise ValueError(f"checkpoint is for controllers {payload.get('controllers')}, not {self.controllers}")
+        if payload.get("algorithm") != algorithm:
+            raise ValueError(f"checkpoint is for algorithm {payload.get('algorithm')!r}, this mixer runs {algorithm!r}")
         if self.learner is None:
             raise RuntimeError("set_learner() before restore()")
         try:
             rng = np.random.default_rng()
             rng.bit_generator.state = payload["rng"]
             tick, ticks = int(payload["tick"]), int(payload["ticks"])
-            if payload.get("algorithm") == algorithm:
-                self.learner.load_state_dict(payload["learner"])
-        except (KeyError, TypeError) as error:
+            learner = payload["learner"]
+        except (KeyError, TypeError, ValueError) as error:
             raise ValueError(f"checkpoint is incomplete: {error!r}") from error
+        self.learner.load_state_dict(learner)  # ValueError (nothing changed) for another learner's state
         self.rng = rng
         self.tick, self.counters.ticks = tick, ticks

@@ -17,9 +17,10 @@ gradient_norm (the paper's 10 / ||GradValue|| for the cartpole).
 Here the loop is an online state machine fed one transition at a time:
 probabilities() is pi_alpha of the current run, a rollout ends when observe()
 gets done=True or after lt + 1 rewards, and the update happens after
-#runs x #rollouts rollouts. An episodic caller should reset the simulator to
-s_0 ~ mu whenever `needs_reset` is True; a continuing caller may ignore it and
-the next rollout starts where the last one stopped.
+#runs x #rollouts rollouts. GradEst draws every rollout from s_0 ~ mu, so
+restart_probability() is 1 for the last step of a rollout: a driver that can
+reset its simulator does so after that step; a continuing caller (the ROS
+graph) ignores it and the next rollout starts where the last one stopped.
 
 `antithetic=True` (off in the paper) pairs every direction u with -u and uses
 (mr(+u) - mr(-u)) u M / (2 alpha): still unbiased for a quadratic, with the
@@ -34,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.core.learner import WithoutCritic
 from improper_ros.core.mixture import softmax
 
 
@@ -113,7 +115,7 @@ class SPGEState:
     """Everything that must survive a restart."""
 
     theta: list[float]
-    direction: list[float]
+    plan: list[list[float]]  # u^1 .. u^#runs of the estimate in progress, drawn when it starts
     run: int = 0
     sign: int = 1  # antithetic only: +1 rolls out theta + alpha u, -1 theta - alpha u
     rollout: int = 0
@@ -121,15 +123,14 @@ class SPGEState:
     rollout_steps: int = 0
     returns: list[float] = field(default_factory=list)  # this run's rollout returns
     run_means: list[float] = field(default_factory=list)  # mr(i), or mr(+u) - mr(-u)
-    directions: list[list[float]] = field(default_factory=list)
     plus_mean: float = 0.0
     updates: int = 0
     rollouts_done: int = 0
-    needs_reset: bool = True
+    steps: int = 0
     rng: dict[str, Any] = field(default_factory=dict)
 
 
-class SPGE:
+class SPGE(WithoutCritic):
     """SPGE as a Learner: rollouts under perturbed mixtures, one update per estimate."""
 
     def __init__(self, config: SPGEConfig, num_controllers: int, seed: int = 0) -> None:
@@ -138,32 +139,60 @@ class SPGE:
         self.num_controllers = num_controllers
         self.rng = np.random.default_rng(seed)
         theta = np.ones(num_controllers) if config.theta_init is None else config.theta_init
-        self.state = SPGEState(
-            theta=[float(t) for t in theta],
-            direction=random_direction(self.rng, num_controllers).tolist(),
-        )
+        self.state = SPGEState(theta=[float(t) for t in theta], plan=self._draw_plan())
+
+    def _draw_plan(self) -> list[list[float]]:
+        # all of an estimate's directions at its start: the same draws, in the same order, as one per run
+        return [random_direction(self.rng, self.num_controllers).tolist() for _ in range(self.config.runs)]
 
     @property
     def theta(self) -> np.ndarray:
         return np.array(self.state.theta)
 
-    @property
-    def needs_reset(self) -> bool:
-        """True when the next transition should start a fresh episode from s_0 ~ mu."""
-        return self.state.needs_reset
+    def restart_probability(self) -> float:
+        """1 when the coming transition is the last of its rollout (the next one starts from s_0 ~ mu)."""
+        return 1.0 if self.state.rollout_steps >= self.config.rollout_length else 0.0
 
-    def perturbed_theta(self) -> np.ndarray:
-        """theta_alpha of the rollout in progress."""
-        step = self.config.alpha() * self.state.sign * np.array(self.state.direction)
-        return self.theta + step
+    def perturbed_theta(self, run: int | None = None, sign: int | None = None) -> np.ndarray:
+        """theta_alpha of the rollout in progress (or of another run/sign of this estimate)."""
+        s = self.state
+        direction = np.array(s.plan[s.run if run is None else run])
+        return self.theta + self.config.alpha() * (s.sign if sign is None else sign) * direction
 
     def probabilities(self) -> np.ndarray:
         """pi_alpha = softmax(theta_alpha), the mixture being rolled out."""
         return softmax(self.perturbed_theta())
 
-    def mixture(self) -> np.ndarray:
+    def rollout_plan(self) -> list[np.ndarray]:
+        """pi_alpha of every rollout still to come in this estimate, in the order they are rolled out.
+
+        Lets a driver simulate them all at once (experiments.paper.batched) and then feed them to
+        observe() in this order, which is exactly what a sequential driver does.
+        """
+        s, plan = self.state, []
+        signs = (1, -1) if self.config.antithetic else (1,)
+        for run in range(s.run, self.config.runs):
+            for sign in signs:
+                if run == s.run and signs.index(sign) < signs.index(s.sign):
+                    continue  # this run's +u rollouts are done
+                first = s.rollout if (run, sign) == (s.run, s.sign) else 0
+                plan += [softmax(self.perturbed_theta(run, sign))] * (self.config.rollouts - first)
+        return plan
+
+    def output_probabilities(self) -> np.ndarray:
         """pi_theta, the unperturbed mixture learned so far."""
         return softmax(self.theta)
+
+    def resize(self, theta: list[float] | np.ndarray) -> None:
+        """Start afresh over len(theta) controllers from theta: the estimate in progress is dropped."""
+        counters = (self.state.updates, self.state.rollouts_done, self.state.steps)
+        self.num_controllers = len(theta)
+        self.state = SPGEState(theta=[float(t) for t in theta], plan=self._draw_plan())
+        self.state.updates, self.state.rollouts_done, self.state.steps = counters
+
+    def stats(self) -> dict[str, float]:
+        return {"updates": float(self.state.updates), "rollouts": float(self.state.rollouts_done),
+                "steps": float(self.state.steps)}
 
     def observe(
         self,
@@ -176,7 +205,7 @@ class SPGE:
     ) -> None:
         """Add gamma^j r_j to the rollout's return; close the rollout on done or at lt."""
         s = self.state
-        s.needs_reset = False
+        s.steps += 1
         s.rollout_return += self.config.discount ** s.rollout_steps * float(reward)
         s.rollout_steps += 1
         if done or s.rollout_steps > self.config.rollout_length:
@@ -189,7 +218,6 @@ class SPGE:
         s.rollout_steps = 0
         s.rollout += 1
         s.rollouts_done += 1
-        s.needs_reset = True
         if s.rollout < self.config.rollouts:
             return
         mean = float(np.mean(s.returns))
@@ -201,30 +229,40 @@ class SPGE:
             return
         # antithetic: (mr(+u) - mr(-u)) / 2 has the same expectation times u as mr(+u)
         s.run_means.append((s.plus_mean - mean) / 2.0 if self.config.antithetic else mean)
-        s.directions.append(list(s.direction))
         s.sign = 1
         s.run += 1
         if s.run >= self.config.runs:
             self._update()
-        s.direction = random_direction(self.rng, self.num_controllers).tolist()
 
     def _update(self) -> None:
         s = self.state
-        gradient = grad_value(np.array(s.run_means), np.array(s.directions), self.config.alpha())
-        norm = float(np.linalg.norm(gradient))
-        if self.config.gradient_norm is not None and norm > 0.0:
-            gradient = gradient * (self.config.gradient_norm / norm)
-        s.theta = (self.theta + self.config.learning_rate * gradient).tolist()
+        s.theta = spge_step(self.theta, np.array(s.run_means), np.array(s.plan), self.config).tolist()
         s.run_means = []
-        s.directions = []
         s.run = 0
         s.updates += 1
+        s.plan = self._draw_plan()
 
     def state_dict(self) -> dict[str, Any]:
         self.state.rng = self.rng.bit_generator.state
         return asdict(self.state)
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        self.state = SPGEState(**state)
+        try:
+            restored = SPGEState(**state)
+        except TypeError as error:
+            raise ValueError(f"not an SPGE checkpoint: {error}") from None
+        if len(restored.theta) != self.num_controllers:
+            raise ValueError(f"checkpoint is for {len(restored.theta)} controllers, this learner has "
+                             f"{self.num_controllers}")
+        self.state = restored
         if self.state.rng:
             self.rng.bit_generator.state = self.state.rng
+
+
+def spge_step(theta: np.ndarray, run_means: np.ndarray, directions: np.ndarray, config: SPGEConfig) -> np.ndarray:
+    """theta + eta * GradValue, GradValue rescaled to gradient_norm when that is set."""
+    gradient = grad_value(run_means, directions, config.alpha())
+    norm = float(np.linalg.norm(gradient))
+    if config.gradient_norm is not None and norm > 0.0:
+        gradient = gradient * (config.gradient_norm / norm)
+    return theta + config.learning_rate * gradient

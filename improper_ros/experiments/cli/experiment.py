@@ -53,8 +53,8 @@ def run_queue_command(args: argparse.Namespace) -> int:
     for run in result["runs"]:
         probs = ", ".join(f"{p:.3f}" for p in run["final_probabilities"])
         line = f"seed {run['seed']}: pi = [{probs}], mean backlog {run['mean_backlog']:.2f}"
-        if "steps_to_within_0.05" in run:
-            line += f", steps to within 0.05 of best fixed: {run['steps_to_within_0.05']}"
+        if "steps_to_band" in run:
+            line += f", steps to enter and hold the 0.05 band of the best fixed mixture: {run['steps_to_band']}"
         print(line)
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

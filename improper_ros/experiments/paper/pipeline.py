@@ -7,10 +7,10 @@ phase: a stationary run per phase (rates between two switches), started at the
 previous phase's pi* (phase 0: the case's start), with a budget of 100x the
 default's median steps to that phase's pi*. So "> budget" proves >= 100x.
 
-Convergence (paper_stats.phase_hit): steps from the phase's start until the
-mixture is within 0.05 of the phase's pi* and stays there for 10 checkpoints,
-before the next switch; a run already inside the band at the phase's start is
-not credited.
+Convergence (evaluate.convergence.enter_and_hold): steps from the phase's
+start until the mixture is within 0.05 of the phase's pi* and stays there to
+the phase's end (the next switch, or the end of the run); a run already inside
+the band at the phase's start is not credited.
 """
 
 from __future__ import annotations
@@ -24,9 +24,10 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from improper_ros.evaluate.convergence import enter_and_hold, median_steps
 from improper_ros.experiments.paper.cases import SIZE_SETTINGS, PaperCase, Phase, Size, case_steps, select_cases
 from improper_ros.experiments.paper.runner import Trial, run_trial
-from improper_ros.experiments.paper.stats import c_t_summary, median_or_none, phase_hit
+from improper_ros.experiments.paper.stats import c_t_summary
 
 SPEEDUP = 100
 
@@ -65,10 +66,9 @@ def _variant_block(case: PaperCase, trials: list[Trial]) -> dict[str, Any]:
 
 
 def _phase_hits(trials: list[Trial], phase: Phase) -> dict[str, Any]:
-    found = [phase_hit(t.steps, t.probabilities, phase.target, phase.start, phase.end) for t in trials]
-    hits = [f["hit"] for f in found]
-    return {"hits": hits, "median_hit": median_or_none(hits),
-            "started_inside": sum(bool(f["started_inside"]) for f in found)}
+    found = [enter_and_hold(t.steps, t.probabilities, phase.target, phase.start, phase.end) for t in trials]
+    hits = [f.hit for f in found]
+    return {"hits": hits, "median_hit": median_steps(hits), "started_inside": sum(f.started_inside for f in found)}
 
 
 def paper_trial(case: PaperCase, steps: int, seed: int, cartpole: Any | None, bar: tqdm) -> Trial:

@@ -18,7 +18,9 @@ from scipy.optimize import minimize_scalar
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learners import make_learner
 from improper_ros.envs.queues import NETWORKS, QueueNetworkConfig, RatePhase
-from improper_ros.experiments.paper.queue_run import QueueRunResult, run_queue
+from improper_ros.evaluate.convergence import enter_and_hold
+from improper_ros.experiments.paper.queue_run import run_queue
+from improper_ros.experiments.paper.rollout import Rollout
 
 
 @dataclass
@@ -82,7 +84,7 @@ def simulated_backlog(
             network, controllers, lambda m, d: FixedMixture(probs, m), steps,
             seed=10_000 + seed, tie_break=tie_break,
         )
-        values.append(run.backlog[steps // 2:].mean())
+        values.append(run.costs[steps // 2:].mean())
     return float(np.mean(values))
 
 
@@ -99,13 +101,10 @@ def best_fixed_mixture(
     return float(grid[int(np.argmin(backlog))])
 
 
-def steps_to_within(result: QueueRunResult, target: float, index: int = 0, tolerance: float = 0.05,
-                    after: int = 0) -> int | None:
-    """First checkpoint (after `after`) at which pi[index] is within tolerance of target."""
-    for step, probs in zip(result.steps, result.probabilities, strict=True):
-        if step >= after and abs(probs[index] - target) < tolerance:
-            return step - after
-    return None
+def steps_to_band(result: Rollout, target: float, index: int = 0, after: int = 0) -> int | None:
+    """Steps after `after` until pi[index] enters the 0.05 band around target and holds it to the end."""
+    probabilities = np.asarray(result.probabilities)[:, [index]]
+    return enter_and_hold(result.steps, probabilities, [target], start=after).hit
 
 
 def run_experiment(
@@ -130,21 +129,20 @@ def run_experiment(
             lambda m, d: make_learner(experiment.algorithm, m, d, settings),
             experiment.steps, seed, tie_break=experiment.tie_break, progress=progress,
         )
-        tail = result.backlog[-max(1, experiment.steps // 5):]
+        tail = result.costs[-max(1, experiment.steps // 5):]
         run: dict[str, Any] = {
             "seed": seed,
             "steps": result.steps,
-            "probabilities": result.probabilities,
-            "final_probabilities": result.final_probabilities,
+            "probabilities": result.probabilities.tolist(),
+            "final_probabilities": result.probabilities[-1].tolist(),
             "mean_backlog": float(tail.mean()),
         }
         if best is not None:
             run["best_fixed"] = [best, 1 - best]
-            run["steps_to_within_0.05"] = steps_to_within(result, best)
+            run["steps_to_band"] = steps_to_band(result, best)
         if best_after is not None:
             run["best_fixed_after_switch"] = [best_after, 1 - best_after]
-            run["steps_to_within_0.05_after_switch"] = steps_to_within(
-                result, best_after, after=experiment.switch_at)
+            run["steps_to_band_after_switch"] = steps_to_band(result, best_after, after=experiment.switch_at)
         runs.append(run)
     return {
         "rates": list(experiment.rates),

@@ -14,17 +14,18 @@ from typing import Any
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
-from improper_ros.core.mixer_core import MixerCore, theta_of
+from improper_ros.core.mixer_core import MixerCore
 
 
 def learning_vector(core: MixerCore) -> tuple[list[float], list[str]]:
     """theta per controller, TD-error scale, critic norm, learner steps and ticks, with labels."""
     learner = core.learner
+    stats = learner.stats()
     values = [
-        *theta_of(learner),
-        float(getattr(learner, "last_td_scale", 0.0)),
-        float(np.linalg.norm(getattr(learner, "w", np.zeros(0)))),
-        float(getattr(learner, "steps", 0)),
+        *learner.theta,
+        stats.get("td_error_scale", 0.0),
+        stats.get("critic_norm", 0.0),
+        stats.get("steps", 0.0),
         float(core.counters.ticks),
     ]
     labels = [*(f"theta_{n}" for n in core.controllers), "td_error_scale", "critic_norm", "steps", "ticks"]
@@ -72,7 +73,8 @@ def mixer_status(
         learned, labels = learning_vector(core)
         values.update(zip(labels, learned, strict=True))
         values["probabilities"] = ",".join(f"{p:.4f}" for p in core.learner.probabilities())
-        values["critic_resets"] = getattr(core.learner, "critic_resets", 0)
+        values.update({key: value for key, value in core.learner.stats().items()
+                       if key in ("critic_resets", "actor_updates", "pending", "updates")})
         if not np.all(np.isfinite(learned)):
             level = DiagnosticStatus.ERROR
             problems.insert(0, "learner diverged (non-finite theta or critic)")

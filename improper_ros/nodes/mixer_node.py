@@ -31,11 +31,13 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL
+from improper_ros.core.acil_variants import reconfigure
 from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, set_aside
-from improper_ros.core.learners import acil_config, make_learner
-from improper_ros.core.mixer_core import Decision, MixerCore, theta_of
+from improper_ros.core.learners import make_learner
+from improper_ros.core.mixer_core import Decision, MixerCore
 from improper_ros.core.mixture import softmax
 from improper_ros.nodes.hot_path import enable_hot_path
+from improper_ros.nodes.learner_parameters import deviations_line
 from improper_ros.nodes.message_adapters import (
     InputRejected,
     LabelledArray,
@@ -139,6 +141,9 @@ class MixerNode(Node):
             self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
+        if self._p("algorithm") in ("nac", "ac"):
+            differs = deviations_line(self._current_parameters())
+            self.get_logger().info(f"variant {self._p('variant')}: {differs or 'exactly the paper ACIL'}")
 
     # --- wiring -------------------------------------------------------------
     def _p(self, name: str) -> Any:
@@ -241,22 +246,30 @@ class MixerNode(Node):
             self._change_controllers(list(self._p("controllers")))
         if core.learner is None:
             return
-        if names & {"algorithm", "fixed_probabilities"}:
+        acil_to_acil = isinstance(core.learner, ACIL) and self._p("algorithm") in ("nac", "ac")
+        if acil_to_acil and names & {*LEARNER_PARAMETERS, "algorithm"}:
+            # ac <-> nac and new step sizes or batch sizes: the same learner, critic kept,
+            # from its next cycle boundary on
+            reconfigure(core.learner, self._p("algorithm"), self._settings())
+        elif names & {"algorithm", "fixed_probabilities"}:
             # keep the mixture learned so far as the new learner's start
-            core.set_learner(self._make_learner(core.state_dim, theta_of(core.learner).tolist()))
-            self.mixture_pub.publish(labelled_array(core.learner.probabilities(), self.controllers))
-        elif names & set(LEARNER_PARAMETERS) and isinstance(core.learner, ACIL):
-            core.learner.config = acil_config(self._p("algorithm"), self._settings())
+            core.set_learner(self._make_learner(core.state_dim, core.learner.theta.tolist()))
+            self._publish_mixture()
 
     def _change_controllers(self, controllers: list[str]) -> None:
-        self.core.set_controllers(
-            controllers, lambda theta: self._make_learner(self.core.state_dim, theta, controllers)
-        )
+        self.core.set_controllers(controllers)
         self.controllers = controllers
+        fixed = self._settings(controllers)["fixed_probabilities"]
+        if self._p("algorithm") == "fixed" and fixed is not None and self.core.learner is not None:
+            self.core.learner.resize(np.log(np.maximum(fixed, 1e-300)))  # the configured pi fits the new set
         self._sync_command_subscriptions()
         self.get_logger().info(f"now mixing {controllers}")
         if self.core.learner is not None:
-            self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), controllers))
+            self._publish_mixture()
+
+    def _publish_mixture(self) -> None:
+        """mixer/mixture: the learner's output so far (Learner.output_probabilities)."""
+        self.mixture_pub.publish(labelled_array(self.core.learner.output_probabilities(), self.controllers))
 
     def _settings(self, controllers: list[str] | None = None) -> dict[str, Any]:
         return learner_settings(self._current_parameters(), len(controllers or self.controllers))
@@ -268,10 +281,7 @@ class MixerNode(Node):
             settings["theta_init"] = theta
             if settings["fixed_probabilities"] is None or self._p("algorithm") != "fixed":
                 settings["fixed_probabilities"] = softmax(np.asarray(theta)).tolist()
-        learner = make_learner(self._p("algorithm"), len(controllers), state_dim, settings)
-        if theta is not None and hasattr(learner, "log_weights"):
-            learner.log_weights = np.asarray(theta, dtype=float)  # EXP3 takes no theta_init
-        return learner
+        return make_learner(self._p("algorithm"), len(controllers), state_dim, settings)
 
     # --- inputs -------------------------------------------------------------
     def _now(self) -> float:
@@ -291,13 +301,17 @@ class MixerNode(Node):
         self.core.state_dim = self.state_size = state.size
         self.core.set_learner(self._make_learner(state.size))
         if self.restored_from is not None:
+            path = self._p("checkpoint_path")
             try:
                 self.core.restore(self.restored_from, self._p("algorithm"))
                 self.saved_at_tick = self.core.counters.ticks
-                self.get_logger().info(f"restored learning from {self._p('checkpoint_path')} at tick {self.core.tick}")
+                self.get_logger().info(f"restored learning from {path} at tick {self.core.tick}")
             except ValueError as error:
-                self.get_logger().error(f"checkpoint does not fit this mixer ({error}); starting from scratch")
-        self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), self.controllers))
+                # the old file is kept aside: the next save must not destroy another mixer's learning
+                aside = set_aside(path, "mismatch")
+                self.get_logger().warn(f"checkpoint {path} does not fit this mixer: {error}; starting from "
+                                       f"scratch, the file is kept as {aside}")
+        self._publish_mixture()
 
     def _on_state(self, msg: Any) -> None:
         try:
@@ -362,7 +376,7 @@ class MixerNode(Node):
     def _checkpoint_if_due(self) -> None:
         """Every checkpoint_period ticks (counted, not sampled: a silent tick cannot skip a save)."""
         if self.core.counters.ticks - self.saved_at_tick >= self.checkpoint_period:
-            self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), self.controllers))
+            self._publish_mixture()
             if not self.save_checkpoint():
                 self.saved_at_tick = self.core.counters.ticks  # no file configured: the mixture was still due
 
@@ -405,7 +419,7 @@ class MixerNode(Node):
         if self.core.learner is not None:
             self.core.set_learner(self._make_learner(self.core.state_dim))
             self.core.assembler.reset()
-            self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), self.controllers))
+            self._publish_mixture()
         response.success, response.message = True, "learner reset to theta_init"
         return response
 

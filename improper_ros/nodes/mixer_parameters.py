@@ -27,19 +27,13 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from improper_ros.core.acil import ACILConfig
+from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
-from improper_ros.core.learners import ACIL_FIELDS, LEARNER_ALGORITHMS, acil_config, make_learner
+from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
+from improper_ros.nodes.learner_parameters import LIVE_FIELDS, acil_settings, declare_learner_parameters
 
-# learner parameters changeable at run time: the ACIL fields except the critic's shape (read-only)
-LEARNER_PARAMETERS = (
-    *(name for name in ACIL_FIELDS if name not in ("features", "feature_scale")),
-    "theta_init",
-    "exp3_learning_rate",
-    "exp3_exploration",
-)
-# one source of truth for learner defaults: the core's own config
-DEFAULTS = ACILConfig()
+# learner parameters changeable at run time (ACIL's at its next cycle boundary)
+LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_exploration")
 POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
 COUNT = [IntegerRange(from_value=1, to_value=100000)]
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
@@ -61,32 +55,14 @@ def declare_mixer_parameters(node: Node) -> None:
         _descriptor("Controller names; each publishes on controllers/<name>/command. Changeable at run time"),
     )
     d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
-    d("variant", "robust", _descriptor("ACIL update: robust (package default) or paper (exactly Alg. 2-3)"))
-    d("actor_step_size", DEFAULTS.actor_step_size, _descriptor("alpha, actor step size", floating_point_range=POSITIVE))
-    d(
-        "critic_step_size",
-        DEFAULTS.critic_step_size,
-        _descriptor("beta, critic step size", floating_point_range=POSITIVE),
-    )
-    d(
-        "fisher_regularization",
-        DEFAULTS.fisher_regularization,
-        _descriptor("lambda in (F + lambda I)^-1", floating_point_range=POSITIVE),
-    )
-    unit = [FloatingPointRange(from_value=0.0, to_value=0.999)]
-    d("discount", DEFAULTS.discount, _descriptor("gamma", floating_point_range=unit))
-    d("actor_batch", DEFAULTS.actor_batch, _descriptor("B, transitions per actor step", integer_range=COUNT))
-    d("critic_batch", DEFAULTS.critic_batch, _descriptor("H, transitions per critic step", integer_range=COUNT))
-    d(
-        "critic_iterations",
-        DEFAULTS.critic_iterations,
-        _descriptor("T_c, critic steps per actor step", integer_range=COUNT),
-    )
-    d("min_gain", DEFAULTS.min_gain, _descriptor("robust variant: floor of the sign-agreement step gain"))
+    declare_learner_parameters(node)
     d("exp3_learning_rate", 0.01, _descriptor("EXP3 learning rate", floating_point_range=POSITIVE))
-    d("exp3_exploration", 0.05, _descriptor("EXP3 uniform exploration in (0, 1]"))
-    d("features", DEFAULTS.features, _descriptor("phi(s): identity, scaled, quadratic or bias", read_only=True))
-    d("feature_scale", DEFAULTS.feature_scale, _descriptor("states are divided by this before phi", read_only=True))
+    d(
+        "exp3_exploration",
+        0.05,
+        _descriptor("EXP3 uniform exploration in (0, 1]", floating_point_range=[FloatingPointRange(
+            from_value=0.0, to_value=1.0)]),
+    )
     d("theta_init", [0.0], _descriptor("initial theta, one per controller ([0.0] = uniform)"))
     d("learning_enabled", True, _descriptor("false freezes theta (still mixes)"))
     d("fixed_probabilities", [0.0], _descriptor("pi for algorithm=fixed; must sum to 1 ([0.0] = uniform)"))
@@ -185,8 +161,8 @@ def parse_controller_timeouts(entries: Sequence[str] | None) -> dict[str, float]
 
 def learner_settings(values: Mapping[str, Any], num_controllers: int) -> dict[str, Any]:
     """The learner factory's settings from parameter values; list values of the wrong size mean unset."""
-    names = (*LEARNER_PARAMETERS, "features", "feature_scale", "fixed_probabilities", "seed")
-    settings = {name: values.get(name) for name in names}
+    names = ("theta_init", "exp3_learning_rate", "exp3_exploration", "fixed_probabilities", "seed")
+    settings = {**acil_settings(values), **{name: values.get(name) for name in names}}
     for name in ("theta_init", "fixed_probabilities"):
         value = list(settings.get(name) or [])
         settings[name] = value if len(value) == num_controllers and not unset(value) else None
@@ -216,6 +192,7 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
     settings = learner_settings(merged, len(controllers))
+    resolve(settings)  # variant, robust_addons and features agree
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings).validate()
     elif algorithm == "spge":

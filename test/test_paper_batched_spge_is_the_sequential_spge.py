@@ -1,4 +1,4 @@
-"""The batched cartpole is CartpoleEnv step for step; the phase rule credits only earned convergence."""
+"""The batched cartpole is CartpoleEnv step for step, and batched SPGE is the sequential run_trial's SPGE."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from improper_ros.core.mixture import sample
 from improper_ros.core.spge import SPGEConfig
 from improper_ros.experiments.paper.batched import BatchedCartpole, sample_batch, spge_cartpole_trial
 from improper_ros.experiments.paper.cases import select_cases, two_queue_target
-from improper_ros.experiments.paper.stats import phase_hit
+from improper_ros.experiments.paper.runner import make_learner, run_trial
 
 
 def test_batched_dynamics_reward_and_falls_equal_pybullet() -> None:
@@ -61,18 +61,31 @@ def test_paper_spge_moves_at_most_eta_times_norm_per_update() -> None:
     assert np.abs(log_odds - math.log(0.25)).max() <= 7 * math.sqrt(2) * 1e-3 + 1e-12
 
 
-def test_phase_hit_needs_entry_after_the_switch_and_a_hold() -> None:
-    steps = list(range(0, 2100, 100))
-    target = (0.5, 0.5)
-    still = np.tile([0.5, 0.5], (len(steps), 1))
-    assert phase_hit(steps, still, target, 0, 2000) == {"hit": None, "started_inside": True}
-    p = np.clip(0.9 - 0.05 * np.arange(len(steps)), 0.5, 1.0)
-    moving = np.stack([p, 1 - p], axis=1)
-    assert phase_hit(steps, moving, target, 0, 2000)["hit"] == 800  # p = 0.5 at step 800 (0.55 is not < 0.05 off)
-    blip = moving.copy()
-    blip[12] = [0.9, 0.1]  # leaves the band inside the hold window: the hit moves past it
-    assert phase_hit(steps, blip, target, 0, 2000)["hit"] == 1300
-    assert phase_hit(steps, moving, target, 0, 500)["hit"] is None  # the next switch came first
+def test_batched_spge_equals_the_sequential_run_on_the_same_random_streams() -> None:
+    """The paper variant of spge_cartpole_corner: run_trial through pybullet one step at a time, and
+    spge_cartpole_trial all rollouts of an estimate at once: the same mixture at every checkpoint.
+
+    Measured (seed 3): identical mixtures (largest difference 0.0) while pi moves by 4.9e-4 over the
+    run; a learner that did not update would fail the first assertion, a batched runner on other
+    random streams the second.
+    """
+    from improper_ros.envs.cartpole import CartpoleEnv
+    from improper_ros.experiments.paper.cartpole_table import design_gains
+
+    case = select_cases(["spge_cartpole_corner"])[0]
+    env = CartpoleEnv()
+    try:
+        gains = design_gains(env, 0.7, 11)
+        named = {"K_opt": gains["K_opt"], "K_opt+Delta": gains["K1"]}
+        steps, seed = 12_500, 3  # four full updates of 3,100 steps (fewer if a pole falls) and a part
+        sequential = run_trial(case, "spge", "paper", steps, seed, cartpole=(named, env))
+        config = make_learner("spge", "paper", case, seed, 4).config
+        _, batched, _ = spge_cartpole_trial(config, [named[n] for n in case.controllers], env, steps, seed,
+                                            case.record_every)
+    finally:
+        pybullet_disconnect(env)
+    assert np.abs(sequential.probabilities[-1] - sequential.probabilities[0]).max() > 2e-4
+    np.testing.assert_allclose(batched, sequential.probabilities, atol=1e-9)
 
 
 def test_phase_targets_and_phase_cases() -> None:

@@ -1,24 +1,22 @@
-"""SPGE with the paper's settings on the cartpole, all rollouts of one update simulated at once.
+"""SPGE on the cartpole with every rollout of one estimate simulated at once (numpy, no pybullet).
 
-Why: the paper variant moves theta by eta * 10 = 1e-3 per update (normalised
-GradValue) and one update costs #runs x #rollouts x (lt + 1) = 3100 steps, so
-showing that it needs >= 100x the default's ~1e5 steps means simulating ~1e7
-cartpole steps. pybullet through Python manages ~2e4 steps/s on one core
-(8 minutes); the default variant keeps using pybullet.
+Why: the paper variant moves theta by eta * 10 = 1e-3 per update (normalised GradValue) and one
+update costs #runs x #rollouts x (lt + 1) = 3100 steps, so showing that it needs >= 100x the
+default's ~1e5 steps means simulating ~1e7 cartpole steps. pybullet through Python manages ~2e4
+steps/s on one core (8 minutes); the default variant keeps using pybullet.
 
-What is the same as `run_trial(case, "spge", "paper", ...)`:
-- the dynamics: the URDF's cart and pole as a 2-DOF rigid body (mass matrix
-  from the cart mass, pole mass, COM distance l and pole inertia that pybullet
-  reports), integrated with pybullet's semi-implicit Euler at dt / substeps
-  with the force held over dt; test_paper_batched_cartpole checks this against
-  CartpoleEnv to ~1e-15 per step;
-- reward, fall test and fall penalty of CartpoleEnv, starts U(-r, r)^4;
-- SPGE itself: GradEst's directions from the same seeded generator in the same
-  order as core.spge.SPGE, core.spge.grad_value, the normalisation to
-  gradient_norm, theta += eta * GradValue, a rollout ending on a fall or after
-  lt + 1 rewards, and the mixture drawn afresh at every step.
-Only the random streams of controller draws and starts differ from the
-sequential runner (a different seed, not a different distribution).
+It is the sequential `run_trial(case, "spge", "paper", ...)` step for step, on the same random
+streams (test/test_paper_batched_cartpole_and_phase_rule.py runs both and compares theta):
+- the learner is core.spge.SPGE itself: SPGE.rollout_plan() gives the mixtures of the estimate's
+  rollouts, the rollouts' rewards are fed to SPGE.observe in rollout order, as the sequential
+  driver feeds them, and SPGE does GradEst and the step;
+- the controller draws: rollout r of the run uses draws r (lt + 1) .. r (lt + 1) + lt of the
+  stream of seed + 7 (rollout.UniformStream with block lt + 1), and starts from
+  CartpoleEnv.reset(seed=envs.episode_seed(seed, r));
+- the dynamics: the URDF's cart and pole as a 2-DOF rigid body (mass matrix from the cart mass,
+  pole mass, COM distance l and pole inertia that pybullet reports), integrated with pybullet's
+  semi-implicit Euler at dt / substeps with the force held over dt (equal to CartpoleEnv within
+  ~1e-12 per step); reward, fall test and fall penalty of CartpoleEnv.
 """
 
 from __future__ import annotations
@@ -28,7 +26,8 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.mixture import softmax
-from improper_ros.core.spge import SPGEConfig, grad_value, random_direction
+from improper_ros.core.spge import SPGE, SPGEConfig
+from improper_ros.experiments.paper.envs import episode_seed
 
 
 class BatchedCartpole:
@@ -83,44 +82,43 @@ def spge_cartpole_trial(
     config: SPGEConfig, gains: list[np.ndarray], env: Any, budget: int, seed: int, record_every: int,
 ) -> tuple[list[int], np.ndarray, int]:
     """(checkpoints, mixture pi_theta at each, steps simulated) of SPGE for >= budget steps."""
-    if config.antithetic:
-        raise ValueError("the batched runner implements the paper's one-sided GradEst only")
     if config.rollout_length + 1 > env.config.max_steps:
         raise ValueError("rollouts longer than the episode cap are not modelled")
     sim = BatchedCartpole(env)
-    m = len(gains)
     k = np.stack(gains)
-    rng = np.random.default_rng(seed)  # SPGE's generator: same seed and draw order as core.spge.SPGE
-    draws = np.random.default_rng(seed + 7)  # controller draws and starts
-    theta = np.ones(m) if config.theta_init is None else np.asarray(config.theta_init, dtype=float)
-    current = random_direction(rng, m)
-    alpha, n = config.alpha(), config.runs * config.rollouts
-    discounts = config.discount ** np.arange(config.rollout_length + 1)
-    update_steps, thetas, steps = [0], [theta.copy()], 0
+    learner = SPGE(config, len(gains), seed=seed)
+    draws = np.random.default_rng(seed + 7)  # the sequential run's controller draws, one block per rollout
+    block, r = config.rollout_length + 1, env.config.initial_range
+    zero = np.zeros(4)
+    episode, steps = 0, 0
+    update_steps, thetas = [0], [learner.theta]
     while steps < budget:
-        directions = np.array([current] + [random_direction(rng, m) for _ in range(config.runs - 1)])
-        probs = np.stack([softmax(theta + alpha * u) for u in directions]).repeat(config.rollouts, axis=0)
-        r = env.config.initial_range
-        states = draws.uniform(-r, r, size=(n, 4))
+        probs = np.stack(learner.rollout_plan())
+        n = len(probs)
+        uniforms = draws.random(n * block).reshape(n, block)
+        states = np.stack([np.random.default_rng(episode_seed(seed, episode + i)).uniform(-r, r, size=4)
+                           for i in range(n)])
+        episode += n
+        rewards = np.zeros((n, block))
+        lengths = np.full(n, block)
+        fell_any = np.zeros(n, dtype=bool)
         alive = np.ones(n, dtype=bool)
-        returns = np.zeros(n)
-        for t in range(config.rollout_length + 1):
-            chosen = sample_batch(probs, draws.random(n))
+        for t in range(block):
+            chosen = sample_batch(probs, uniforms[:, t])
             forces = -np.einsum("ni,ni->n", k[chosen], states)
-            states, rewards, fell = sim.step(states, forces)
-            returns += np.where(alive, discounts[t] * rewards, 0.0)
-            steps += int(alive.sum())
+            states, step_rewards, fell = sim.step(states, forces)
+            rewards[:, t] = np.where(alive, step_rewards, 0.0)
+            falls_now = alive & fell
+            lengths[falls_now], fell_any[falls_now] = t + 1, True
             alive &= ~fell
             if not alive.any():
                 break
-        gradient = grad_value(returns.reshape(config.runs, config.rollouts).mean(axis=1), directions, alpha)
-        norm = float(np.linalg.norm(gradient))
-        if config.gradient_norm is not None and norm > 0.0:
-            gradient = gradient * (config.gradient_norm / norm)
-        theta = theta + config.learning_rate * gradient
-        current = random_direction(rng, m)
+        for i in range(n):  # in rollout order, as the sequential driver feeds them
+            for t in range(lengths[i]):
+                learner.observe(zero, 0, rewards[i, t], zero, None, done=bool(fell_any[i] and t == lengths[i] - 1))
+        steps += int(lengths.sum())
         update_steps.append(steps)
-        thetas.append(theta.copy())
+        thetas.append(learner.theta)
     # the mixture at checkpoint c is the one after the last update completed by step c (as in run_trial)
     checkpoints = list(range(0, budget + 1, record_every))
     index = np.searchsorted(np.asarray(update_steps), checkpoints, side="right") - 1

@@ -14,7 +14,6 @@ best mixture is the corner K_opt, and the learner must end at pi(K_opt) >= 0.9.
 
 from __future__ import annotations
 
-import inspect
 import math
 from dataclasses import dataclass
 from typing import Any
@@ -22,10 +21,12 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
+from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learner import Learner
-from improper_ros.core.mixture import restricted_probabilities, sample
-from improper_ros.core.spge import SPGE, SPGEConfig
+from improper_ros.core.learners import make_learner as make_named_learner
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.experiments.paper.envs import CartpoleControlledEnv
+from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
 from improper_ros.policies.lqr import (
     closed_loop_spectral_radius,
     linearised_model,
@@ -87,43 +88,25 @@ def evaluate_mixture(
     The controller of every step is drawn afresh from `probabilities` (the
     paper's ergodic mixture); trial t always starts from the same state.
     """
-    rng = np.random.default_rng(seed)
-    probabilities = np.asarray(probabilities, dtype=float)
-    steps_upright, falls = [], 0
-    for trial in tqdm(range(trials), desc=label or "evaluate", disable=not progress, leave=False):
-        state = env.reset(seed=EVALUATION_SEED_BASE + trial)
-        fell = truncated = False
-        while not (fell or truncated):
-            gain = gains[sample(probabilities, rng.random())]
-            state, _, fell, truncated = env.step(-float(gain @ state))
-        steps_upright.append(env.steps)
-        falls += int(fell)
-    return {"mean_steps": float(np.mean(steps_upright)), "falls": falls}
+    controlled = CartpoleControlledEnv(gains, env, seed, start_seed=lambda trial: EVALUATION_SEED_BASE + trial)
+    mixture = FixedMixture(probabilities, len(gains))
+    with tqdm(total=trials * env.config.max_steps, desc=label or "evaluate", disable=not progress,
+              leave=False) as bar:
+        rollout = run_rollout(controlled, mixture, UniformStream(seed), episodes=trials, progress=bar.update)
+    return {"mean_steps": float(np.mean(rollout.episode_lengths)), "falls": int(sum(rollout.terminated))}
 
 
 def make_learner(name: str, theta_init: list[float], seed: int) -> Learner:
     """The learner for the table: SPGE (fast or paper settings) or ACIL (nac / ac)."""
-    if name == "spge":
-        return SPGE(SPGEConfig.fast(theta_init=theta_init), len(theta_init), seed=seed)
-    if name == "spge-paper":
-        config = SPGEConfig(theta_init=theta_init, gradient_norm=10.0)
-        return SPGE(config, len(theta_init), seed=seed)
-    from improper_ros.core.acil import ACIL, ACILConfig
-
+    if name in ("spge", "spge-paper"):
+        variant = "paper" if name == "spge-paper" else "robust"
+        gradient_norm = 10.0 if name == "spge-paper" else None  # the paper's 10 / ||GradValue||
+        return make_named_learner("spge", len(theta_init), 4, {"variant": variant, "theta_init": theta_init,
+                                                               "seed": seed, "spge_gradient_norm": gradient_norm})
     # quadratic features make the critic exact for a linear system under linear gains;
     # feature_scale roughly the state's range near upright
-    config = ACILConfig(
-        algorithm=name, features="quadratic", feature_scale=0.1, discount=0.95,
-        theta_init=theta_init,
-    )
-    if "seed" in inspect.signature(ACIL).parameters:
-        return ACIL(config, len(theta_init), 4, seed=seed)
-    return ACIL(config, len(theta_init), 4)
-
-
-def learned_probabilities(learner: Learner) -> np.ndarray:
-    """pi_theta without SPGE's exploration perturbation."""
-    return learner.mixture() if isinstance(learner, SPGE) else learner.probabilities()
+    return make_named_learner(name, len(theta_init), 4, {"feature_scale": 0.1, "discount": 0.95,
+                                                         "theta_init": theta_init, "seed": seed})
 
 
 def learn_mixture(
@@ -135,23 +118,18 @@ def learn_mixture(
     progress: bool = True,
 ) -> dict[str, Any]:
     """Run the learner online for `steps` simulator steps, resetting on falls, at
-    the step limit, and whenever SPGE wants a fresh rollout from s_0 ~ mu."""
-    rng = np.random.default_rng(seed)
-    episodes = 0
-    state = env.reset(seed=seed)
-    for _ in tqdm(range(steps), desc="learn", disable=not progress, leave=False):
-        if env.done or (isinstance(learner, SPGE) and learner.needs_reset and env.steps > 0):
-            state = env.reset()
-            episodes += 1
-        probabilities = learner.probabilities()
-        controller = sample(probabilities, rng.random())
-        next_state, reward, fell, truncated = env.step(-float(gains[controller] @ state))
-        learner.observe(state, controller, reward, next_state, probabilities, done=fell or truncated)
-        state = next_state
+    the step limit, and whenever the learner wants a restart (SPGE: a fresh rollout from s_0 ~ mu).
+
+    The first episode starts from env.reset(seed=seed), later ones from env's own generator.
+    """
+    controlled = CartpoleControlledEnv(gains, env, seed, start_seed=lambda episode: seed if episode == 0 else None)
+    with tqdm(total=steps, desc="learn", disable=not progress, leave=False) as bar:
+        run_rollout(controlled, learner, UniformStream(seed), steps=steps,
+                    restarts=np.random.default_rng(seed + 13), record_every=1000, progress=bar.update)
     return {
-        "episodes": episodes + 1,
+        "episodes": controlled.episode,
         "steps": steps,
-        "probabilities": learned_probabilities(learner).tolist(),
+        "probabilities": learner.output_probabilities().tolist(),
     }
 
 
@@ -173,34 +151,25 @@ def learn_continuing(
     transition with done = fell or truncated (the sim's `done` flag) for the
     learner. Nothing is reset for the learner: after a done step the sim starts
     the next episode itself and SPGE's next rollout starts wherever the last
-    stopped (a continuing learner). This assumes the mixer has step t's reward
-    and done before it samples for state t+1, which is what cartpole_sim
-    publishes first.
+    stopped (a continuing learner: restarts are not honoured). This assumes the
+    mixer has step t's reward and done before it samples for state t+1, which is
+    what cartpole_sim publishes first.
 
-    Returns the per-step selections, done flags and theta after each step
-    (theta of learners that have one), and the final probabilities.
+    Returns the per-step selections, done flags and theta after each step, and
+    the final probabilities.
     """
-    rng = np.random.default_rng(seed)
-    available = np.ones(len(gains), dtype=bool)
-    selected = np.zeros(steps, dtype=np.int64)
+    controlled = CartpoleControlledEnv(gains, env, seed, start_seed=lambda episode: None)
+    with tqdm(total=steps, desc="twin", disable=not progress, leave=False) as bar:
+        rollout = run_rollout(controlled, learner, UniformStream(seed), steps=steps, record_every=1000,
+                              restrict_to=np.ones(len(gains), dtype=bool), progress=bar.update, record_thetas=True)
     dones = np.zeros(steps, dtype=bool)
-    thetas = np.zeros((steps, len(gains)))
-    state = env.reset()
-    for t in tqdm(range(steps), desc="twin", disable=not progress, leave=False):
-        probabilities = restricted_probabilities(learner.probabilities(), available)
-        controller = sample(probabilities, rng.random())
-        next_state, reward, fell, truncated = env.step(-float(gains[controller] @ state))
-        done = fell or truncated
-        learner.observe(state, controller, reward, next_state, probabilities, done=done)
-        selected[t], dones[t] = controller, done
-        thetas[t] = getattr(learner, "theta", np.log(np.maximum(learner.probabilities(), 1e-12)))
-        state = env.reset() if done else next_state
+    dones[np.cumsum(rollout.episode_lengths, dtype=np.int64) - 1] = True
     return {
         "steps": steps,
-        "selected": selected,
+        "selected": rollout.selected,
         "dones": dones,
-        "thetas": thetas,
-        "probabilities": learned_probabilities(learner).tolist(),
+        "thetas": rollout.thetas,
+        "probabilities": learner.output_probabilities().tolist(),
     }
 
 

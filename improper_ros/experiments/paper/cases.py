@@ -198,9 +198,11 @@ CASES: tuple[PaperCase, ...] = (
     PaperCase(
         name="nac_chain", title="NACIL, chain MDP {K1, K2}", figure="appendix, NACIL chain MDP",
         family="nac", env="chain", controllers=("K1", "K2"), target=(0.5, 0.5), steps=50_000,
-        random_start=True, extra={"acil": {"features": "identity"}},
-        notes="default variant with identity (tabular, one-hot) critic features: the quadratic default "
-              "did not converge on this sparse-reward chain",
+        random_start=True,
+        extra={"acil": {"features": "identity",
+                        "robust_addons": ["nlms", "td_standardise", "whole_cycle", "kesten", "trust_region"]}},
+        notes="default variant with identity (tabular, one-hot) critic features instead of the quadratic add-on: "
+              "the quadratic default did not converge on this sparse-reward chain",
     ),
 )
 

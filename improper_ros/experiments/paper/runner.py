@@ -1,10 +1,11 @@
-"""One trial of a paper case: environment + base controllers + a mixture learner.
+"""One trial of a paper case: environment + base controllers + a mixture learner, via run_rollout.
 
-The loop is the paper's: draw m_t ~ pi_t, apply K_{m_t}, feed (s, m, r, s')
-to the learner. Episodic environments (chain, cartpole) restart at s_0 ~ mu
-when an episode ends; SPGE also restarts the environment whenever it begins a
-new rollout (GradEst draws every trajectory from s_0 ~ mu), queues included.
-The recorded mixture is pi_theta itself (for SPGE without the perturbation).
+The loop is the paper's: draw m_t ~ pi_t, apply K_{m_t}, feed (s, m, r, s') to the learner.
+Episodic environments (chain, cartpole) restart at s_0 ~ rho when an episode ends; restarts the
+learner asks for are honoured (SPGE: every rollout from s_0 ~ mu; ACIL's paper variant: the
+actor's s' ~ P_bar), queues included. SPGE's controller draws are aligned to one block of
+lt + 1 per rollout (rollout.UniformStream), so the batched cartpole runner replays them exactly.
+The recorded mixture is pi_theta = softmax(theta) (for SPGE without the perturbation).
 """
 
 from __future__ import annotations
@@ -16,13 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from improper_ros.core.acil import ACIL, ACILConfig
-from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.learner import Learner
-from improper_ros.core.mixture import sample
-from improper_ros.core.spge import SPGE, SPGEConfig
+from improper_ros.core.learners import make_learner as make_named_learner
+from improper_ros.core.spge import SPGE
 from improper_ros.experiments.paper.cases import PaperCase
 from improper_ros.experiments.paper.envs import make_env
+from improper_ros.experiments.paper.rollout import ControlledEnv, UniformStream, run_rollout
 
 VARIANTS = ("default", "paper")
 
@@ -48,33 +48,46 @@ def initial_theta(case: PaperCase, seed: int) -> list[float] | None:
     return [math.log(p) for p in case.start]
 
 
+def learner_settings(algorithm: str, variant: str, case: PaperCase, seed: int) -> dict[str, Any]:
+    """The flat settings core.learners.make_learner takes, for a case, a variant and a seed."""
+    settings: dict[str, Any] = {"variant": "paper" if variant == "paper" else "robust",
+                                "theta_init": initial_theta(case, seed), "seed": seed}
+    if algorithm == "spge" and variant == "paper":
+        # the paper rescales GradValue to norm 10 in the cartpole runs only
+        settings["spge_gradient_norm"] = 10.0 if case.env == "cartpole" else None
+    if variant == "default":
+        # a case may tune its default variant (documented in the case's notes)
+        settings.update(case.extra.get("acil", {}) if algorithm in ("nac", "ac") else {})
+        settings.update({f"spge_{k}": v for k, v in case.extra.get("spge", {}).items()} if algorithm == "spge" else {})
+    return settings
+
+
 def make_learner(algorithm: str, variant: str, case: PaperCase, seed: int, state_dim: int) -> Learner:
-    """nac / ac (ACIL), spge, exp3, or fixed:<p0>,<p1>,...; variant default | paper."""
-    theta = initial_theta(case, seed)
+    """nac / ac (ACIL), spge, exp3, or fixed:<p0>,<p1>,...; variant default (robust) | paper."""
     m = len(case.controllers)
-    if algorithm in ("nac", "ac"):
-        config = ACILConfig.paper(algorithm=algorithm) if variant == "paper" else ACILConfig(algorithm=algorithm)
-        config.theta_init = theta
-        if variant == "default":
-            for key, value in case.extra.get("acil", {}).items():
-                setattr(config, key, value)
-        return ACIL(config, m, state_dim)
-    if algorithm == "spge":
-        if variant == "paper":
-            # the paper rescales GradValue to norm 10 in the cartpole runs only
-            norm = 10.0 if case.env == "cartpole" else None
-            return SPGE(SPGEConfig(theta_init=theta, gradient_norm=norm), m, seed=seed)
-        # a case may tune SPGE's own settings for its default variant (documented in the case's notes)
-        return SPGE(SPGEConfig.fast(theta_init=theta, **case.extra.get("spge", {})), m, seed=seed)
-    if algorithm == "exp3":
-        return Exp3(m)
     if algorithm.startswith("fixed:"):
-        return FixedMixture([float(p) for p in algorithm.removeprefix("fixed:").split(",")], m)
-    raise ValueError(f"unknown learner {algorithm!r}")
+        probabilities = [float(p) for p in algorithm.removeprefix("fixed:").split(",")]
+        return make_named_learner("fixed", m, state_dim, {"fixed_probabilities": probabilities})
+    return make_named_learner(algorithm, m, state_dim, learner_settings(algorithm, variant, case, seed))
 
 
-def mixture_of(learner: Learner) -> np.ndarray:
-    return learner.mixture() if isinstance(learner, SPGE) else learner.probabilities()
+def common_random_numbers(learner: SPGE) -> Callable[[ControlledEnv, UniformStream], None]:
+    """on_episode hook: every -u rollout group replays the arrivals and controller draws of its +u group.
+
+    So mr(+u) - mr(-u) measures the two mixtures' difference rather than arrival noise
+    (a case's extra["crn"], default variant, antithetic SPGE; the paper draws them independently).
+    """
+    group: dict[str, Any] = {}
+
+    def rewind(env: Any, uniforms: UniformStream) -> None:
+        if learner.state.rollout != 0:
+            return
+        if learner.state.sign == 1:
+            group["start"] = (env.snapshot(), uniforms.position)
+        else:
+            env.restore(group["start"][0])
+            uniforms.position = group["start"][1]
+    return rewind
 
 
 def run_trial(
@@ -91,45 +104,10 @@ def run_trial(
     env = make_env(case, schedule_steps or steps, seed, cartpole)
     learner = make_learner(algorithm, variant, case, seed, env.state_dim)
     spge = isinstance(learner, SPGE)
-    uniforms = np.random.default_rng(seed + 7).random(steps)
-    costs = np.empty(steps)
-    checkpoints, history = [0], [mixture_of(learner).copy()]
-    state = env.reset()
-    episodes, fresh = 1, True
-    every = case.record_every
-    # common random numbers (a case's extra["crn"], default variant, antithetic SPGE): the -u rollouts of a
-    # direction replay the arrivals and controller uniforms of its +u rollouts, so mr(+u) - mr(-u) measures
-    # the mixtures' difference rather than arrival noise
     crn = spge and variant == "default" and bool(case.extra.get("crn")) and learner.config.antithetic
-    cursor, group = 0, None  # next controller uniform; (env snapshot, cursor) at the +u group's start
-    for t in range(steps):
-        if spge and learner.needs_reset:
-            if not fresh:
-                state = env.reset()
-                episodes += 1
-            if crn and learner.state.rollout == 0:
-                if learner.state.sign == 1:
-                    group = (env.snapshot(), cursor)
-                else:
-                    env.restore(group[0])
-                    cursor = group[1]
-        probs = learner.probabilities()
-        m = sample(probs, uniforms[cursor])
-        cursor += 1
-        reward, next_state, done = env.step(m)
-        learner.observe(state, m, reward, next_state, probs, done)
-        costs[t] = -reward
-        fresh = False
-        if done:
-            state, fresh = env.reset(), True
-            episodes += 1
-        else:
-            state = next_state
-        if (t + 1) % every == 0:
-            checkpoints.append(t + 1)
-            history.append(mixture_of(learner).copy())
-            if progress is not None:
-                progress(every)
-    if progress is not None:
-        progress(steps % every)
-    return Trial(seed, checkpoints, np.asarray(history), costs, episodes)
+    rollout = run_rollout(
+        env, learner, UniformStream(seed + 7, block=learner.config.rollout_length + 1 if spge else None),
+        steps=steps, restarts=np.random.default_rng(seed + 13), record_every=case.record_every,
+        on_episode=common_random_numbers(learner) if crn else None, progress=progress,
+    )
+    return Trial(seed, rollout.steps, rollout.probabilities, rollout.costs, 1 + rollout.episodes + rollout.restarts)

@@ -4,7 +4,9 @@ The paper (Sec. 2.1 and the cartpole appendix) writes the state as
 x = [s, s_dot, theta, theta_dot], the linearised dynamics as
 x(t+1) = A_open x(t) + b u(t), the cost as sum x^T Q x + R u^2 and the optimal
 controller as u = -K^T x with K = K_opt from the discrete algebraic Riccati
-equation (DARE). Its base controllers are K_opt + Delta and K_opt - Delta.
+equation (DARE). Its base controllers are K_opt + Delta and K_opt - Delta, with
+Delta's entries iid N(0, 0.1): `perturb_gain(..., "absolute", ...)`. The
+"relative" form scales each entry by |K_opt_i| instead.
 
 Here K is a row vector (shape (4,)), so u = -K @ x. The model linearises the
 exact rigid-body equations of a cart with a uniform pole hinged at one end
@@ -106,20 +108,46 @@ def lqr_gain(
     return gain.ravel()
 
 
-def perturbed_gain(gain: np.ndarray, scale: float, sign: int, seed: int) -> np.ndarray:
-    """K + sign * Delta with one seeded relative Delta_i = scale * |K_i| * N(0, 1).
+PERTURBATIONS = ("absolute", "relative")
 
-    The same seed gives the same Delta for sign +1 and -1, so K_opt + Delta and
-    K_opt - Delta are mirror images. The paper's absolute Delta ~ N(0, 0.1) is
-    negligible at cartpole gain magnitudes (tens), hence the relative form.
-    """
+
+def _check_perturbation(scale: float, sign: int) -> None:
     if sign not in (1, -1):
         raise ValueError(f"sign must be +1 or -1, got {sign}")
     if scale < 0.0:
         raise ValueError(f"scale must be non-negative, got {scale}")
+
+
+def perturbed_gain(gain: np.ndarray, scale: float, sign: int, seed: int) -> np.ndarray:
+    """K + sign * Delta with one seeded relative Delta_i = scale * |K_i| * N(0, 1).
+
+    The same seed gives the same Delta for sign +1 and -1, so K_opt + Delta and
+    K_opt - Delta are mirror images.
+    """
+    _check_perturbation(scale, sign)
     gain = np.asarray(gain, dtype=float)
     delta = scale * np.abs(gain) * np.random.default_rng(seed).standard_normal(gain.shape)
     return gain + sign * delta
+
+
+def absolute_perturbed_gain(gain: np.ndarray, std: float, sign: int, seed: int) -> np.ndarray:
+    """K + sign * Delta with one seeded absolute Delta_i = std * N(0, 1), the paper's form.
+
+    The draw is perturbed_gain's (default_rng(seed).standard_normal), so the two
+    forms differ only by the |K_i| factor; +1 and -1 are mirror images.
+    """
+    _check_perturbation(std, sign)
+    gain = np.asarray(gain, dtype=float)
+    return gain + sign * std * np.random.default_rng(seed).standard_normal(gain.shape)
+
+
+def perturb_gain(gain: np.ndarray, perturbation: str, scale: float, sign: int, seed: int) -> np.ndarray:
+    """K + sign * Delta with Delta of the named form: "absolute" (std = scale) or "relative"."""
+    if perturbation == "absolute":
+        return absolute_perturbed_gain(gain, scale, sign, seed)
+    if perturbation == "relative":
+        return perturbed_gain(gain, scale, sign, seed)
+    raise ValueError(f"perturbation must be one of {PERTURBATIONS}, got {perturbation!r}")
 
 
 def closed_loop_spectral_radius(model: LinearModel, gain: np.ndarray) -> float:

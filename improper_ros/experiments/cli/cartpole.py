@@ -7,10 +7,12 @@ them), so the command is `improper-ros experiment cartpole --table ...`.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import sys
 from pathlib import Path
 
+from improper_ros.experiments.paper.cartpole_operating_points import OPERATING_POINTS
 from improper_ros.experiments.paper.cartpole_table import (
     LEARNERS,
     CartpoleExperimentConfig,
@@ -18,6 +20,9 @@ from improper_ros.experiments.paper.cartpole_table import (
     run_corner,
     run_table,
 )
+from improper_ros.policies.lqr import PERTURBATIONS
+
+STDOUT = Path("-")
 
 
 def register(experiment_subparsers: argparse._SubParsersAction) -> None:
@@ -30,7 +35,9 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
             "Reproduce the paper's cartpole table: mean steps upright (capped) and falls "
             "for K1 = K_opt + Delta, K2 = K_opt - Delta, the mixture learned online from "
             "pi(K1) = 0.9, and K_opt; --corner runs {K_opt, K_opt + Delta} from "
-            "pi(K_opt) = 0.2."
+            "pi(K_opt) = 0.2. --delta paper (default) is the paper's absolute Delta at the seed "
+            "and std its rule picks (experiments/paper/cartpole_operating_points.py); --delta harsh "
+            "is the relative Delta (scale 0.7, seed 11) under which K1 and K2 fall in every trial."
         ),
     )
     parser.add_argument("--table", action="store_true", help="run the table (default)")
@@ -43,51 +50,94 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
                         help="spge (fast settings), spge-paper, nac or ac (default %(default)s)")
     parser.add_argument("--learning-steps", type=int, default=defaults.learning_steps,
                         help="online simulator steps for learning (default %(default)s)")
-    parser.add_argument("--perturbation-scale", type=float, default=defaults.perturbation_scale,
-                        help="s in Delta_i = s |K_i| N(0,1) (default %(default)s)")
-    parser.add_argument("--perturbation-seed", type=int, default=defaults.perturbation_seed,
-                        help="seed of the one Delta used by the table (default %(default)s)")
+    parser.add_argument("--corner-learning-steps", type=int, default=defaults.corner_learning_steps,
+                        help="online simulator steps for the corner scenario (default %(default)s)")
+    parser.add_argument("--delta", choices=tuple(OPERATING_POINTS), default="paper",
+                        help="operating point: Delta and SPGE rollout length (default %(default)s)")
+    parser.add_argument("--search-delta", action="store_true",
+                        help="rerun the rule that picks the paper point's seed and std (batched dynamics, "
+                             "about half a minute) and use its pick; the search goes into the JSON")
+    parser.add_argument("--perturbation", choices=PERTURBATIONS, default=None,
+                        help="override: absolute Delta_i = s N(0,1) or relative s |K_i| N(0,1)")
+    parser.add_argument("--perturbation-scale", type=float, default=None,
+                        help="override: s of Delta (the std when absolute)")
+    parser.add_argument("--perturbation-seed", type=int, default=None,
+                        help="override: seed of the one Delta used by the table")
+    parser.add_argument("--spge-rollout-length", type=int, default=None,
+                        help="override: lt of the spge learner's rollouts")
     parser.add_argument("--urdf", default=defaults.urdf,
                         help="gym (l=0.5 m), paper (l=1 m) or a URDF path (default %(default)s)")
     parser.add_argument("--seed", type=int, default=defaults.seed, help="learning/sampling seed")
-    parser.add_argument("--json", type=Path, help="write the result as JSON to this file")
+    parser.add_argument("--json", type=Path, nargs="?", const=STDOUT,
+                        help="write the result as JSON to this file; without a file, to stdout (the text "
+                             "table then goes to stderr)")
     parser.add_argument("--quiet", action="store_true", help="no progress bars")
     parser.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
-    config = CartpoleExperimentConfig(
-        urdf=args.urdf,
-        perturbation_scale=args.perturbation_scale,
-        perturbation_seed=args.perturbation_seed,
-        trials=args.trials,
-        max_steps=args.max_steps,
-        learner=args.learner,
-        learning_steps=args.learning_steps,
-        seed=args.seed,
-    )
+    overrides = {name: getattr(args, name) for name in
+                 ("perturbation", "perturbation_scale", "perturbation_seed", "spge_rollout_length")
+                 if getattr(args, name) is not None}
     try:
+        config = CartpoleExperimentConfig.at(
+            args.delta,
+            urdf=args.urdf,
+            trials=args.trials,
+            max_steps=args.max_steps,
+            learner=args.learner,
+            learning_steps=args.learning_steps,
+            corner_learning_steps=args.corner_learning_steps,
+            seed=args.seed,
+            **overrides,
+        )
         config.validate()
     except ValueError as error:
         print(f"improper-ros experiment cartpole: {error}", file=sys.stderr)
         return 2
     progress = not args.quiet
+    text = sys.stderr if args.json == STDOUT else sys.stdout
     output: dict = {}
+    search = None
+    if args.search_delta:
+        search = search_delta(config, progress)
+        if search["pick"] is None:
+            print("improper-ros experiment cartpole: the delta rule found no seed on its std ladder",
+                  file=sys.stderr)
+            return 1
+        pick = search["pick"]
+        config = dataclasses.replace(config, perturbation=pick["perturbation"], perturbation_scale=pick["scale"],
+                                     perturbation_seed=pick["seed"])
+        print(f"delta rule: std {pick['scale']:g}, seed {pick['seed']} "
+              f"(K1 {search['falls']['K1']}, K2 {search['falls']['K2']} falls on the batched dynamics)", file=text)
     if args.table or not args.corner:
         output = run_table(config, progress=progress)
-        print(format_table(output))
+        print(format_table(output), file=text)
     if args.corner:
         corner = run_corner(config, progress=progress)
         print(
             f"corner {{K_opt, K_opt + Delta}} from pi(K_opt) = 0.2: "
             f"pi(K_opt) = {corner['probabilities'][0]:.3f} "
-            f"({'ok' if corner['success'] else 'FAILED'}: target >= 0.9)"
+            f"({'ok' if corner['success'] else 'FAILED'}: target >= 0.9)", file=text,
         )
         output = {**output, "corner": corner} if output else corner
-    if args.json is not None:
+    if search is not None:
+        output["delta_search"] = search
+    if args.json == STDOUT:
+        print(json.dumps(output, indent=2))
+    elif args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(output, indent=2) + "\n")
     return 0
+
+
+def search_delta(config: CartpoleExperimentConfig, progress: bool) -> dict:
+    """The delta rule's search on the config's cartpole and episode cap, as JSON data."""
+    from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+    from improper_ros.experiments.paper.delta_rule import find_paper_delta
+
+    with CartpoleEnv(CartpoleConfig(urdf=config.urdf, max_steps=config.max_steps)) as env:
+        return find_paper_delta(env, progress=progress).as_dict()
 
 
 def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:

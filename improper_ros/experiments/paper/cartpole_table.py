@@ -1,12 +1,15 @@
 """The paper's cartpole table (appendix 'Cartpole Experiments'), reproduced in-process.
 
 Base controllers K1 = K_opt + Delta and K2 = K_opt - Delta, with K_opt from the
-DARE on the linearised pybullet cartpole and one seeded relative perturbation
-Delta for the whole table. Each row runs the same `trials` initial states for
+DARE on the linearised pybullet cartpole and one seeded perturbation Delta for
+the whole table: by default the paper's absolute N(0, std^2) draw at the
+operating point the rule of delta_rule.py picks, or the harsh relative one
+(cartpole_operating_points.py has both and why). Each row runs the same `trials` initial states for
 up to `max_steps` steps and reports the mean number of steps before a fall
 (capped at max_steps) and the number of falls. The `learned` row is the
 mixture a learner (SPGE or ACIL) found online, starting from pi(K1) = 0.9, and
-evaluated frozen.
+evaluated frozen. PAPER_TABLE_VALUES are the paper's own numbers (its K_conv
+row is the mixture its SPGE learned), for a column labelled as such.
 
 The corner scenario {K_opt, K_opt + Delta} starts from pi(K_opt) = 0.2: the
 best mixture is the corner K_opt, and the learner must end at pi(K_opt) >= 0.9.
@@ -26,17 +29,32 @@ from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import restricted_probabilities, sample
 from improper_ros.core.spge import SPGE, SPGEConfig
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.experiments.paper.cartpole_operating_points import (
+    OPERATING_POINTS,
+    PAPER_DELTA,
+    PAPER_STD,
+    Delta,
+)
 from improper_ros.policies.lqr import (
+    PERTURBATIONS,
     closed_loop_spectral_radius,
     linearised_model,
     lqr_gain,
-    perturbed_gain,
+    perturb_gain,
 )
 
 LEARNERS = ("spge", "spge-paper", "nac", "ac")
 # initial states of the evaluation trials are seeded apart from the learning episodes,
 # so every row of the table sees the same 100 starts and learning never sees them
 EVALUATION_SEED_BASE = 1_000_000
+# the appendix table ("mean number of rounds before the pendulum falls ^ 500", "# trials out of 100 in
+# which the pendulum falls"); K_opt's row is its text: "the pole does not fall over 100 trials"
+PAPER_TABLE_VALUES: dict[str, dict[str, Any]] = {
+    "K1": {"mean_steps": 403, "falls": 38},
+    "K2": {"mean_steps": 355, "falls": 46},
+    "learned": {"mean_steps": 465, "falls": 8, "probabilities": [0.53, 0.47]},
+    "K_opt": {"mean_steps": None, "falls": 0},
+}
 
 
 @dataclass
@@ -44,32 +62,66 @@ class CartpoleExperimentConfig:
     """Everything that defines one table; the defaults are the measured setting."""
 
     urdf: str = "gym"
-    perturbation_scale: float = 0.7
-    perturbation_seed: int = 11
+    perturbation: str = PAPER_DELTA.perturbation
+    perturbation_scale: float = PAPER_DELTA.scale
+    perturbation_seed: int = PAPER_DELTA.seed
+    spge_rollout_length: int = OPERATING_POINTS["paper"].spge_rollout_length  # lt of learner "spge"
     trials: int = 100
     max_steps: int = 500
     learner: str = "spge"
     learning_steps: int = 150_000
+    # the corner from pi(K_opt) = 0.2 at the paper point: 150,000 steps reach ~0.45, 500,000 reach
+    # 0.91-0.99 (seeds 0-3)
+    corner_learning_steps: int = 500_000
     initial_probability: float = 0.9
     seed: int = 0
+
+    @classmethod
+    def at(cls, point: str, **overrides: Any) -> CartpoleExperimentConfig:
+        """The config of a named operating point ("paper" or "harsh") with overrides."""
+        if point not in OPERATING_POINTS:
+            raise ValueError(f"operating point must be one of {tuple(OPERATING_POINTS)}, got {point!r}")
+        chosen = OPERATING_POINTS[point]
+        settings: dict[str, Any] = {
+            "perturbation": chosen.delta.perturbation, "perturbation_scale": chosen.delta.scale,
+            "perturbation_seed": chosen.delta.seed, "spge_rollout_length": chosen.spge_rollout_length,
+        }
+        settings.update(overrides)
+        return cls(**settings)
+
+    def operating_point(self) -> str:
+        """The name of the operating point these settings are, or "custom"."""
+        for name, point in OPERATING_POINTS.items():
+            if point.delta == self.delta() and point.spge_rollout_length == self.spge_rollout_length:
+                return name
+        return "custom"
 
     def validate(self) -> None:
         if self.learner not in LEARNERS:
             raise ValueError(f"learner must be one of {LEARNERS}, got {self.learner!r}")
-        if self.trials < 1 or self.max_steps < 1 or self.learning_steps < 0:
-            raise ValueError("trials and max_steps must be >= 1, learning_steps >= 0")
+        if self.trials < 1 or self.max_steps < 1 or self.learning_steps < 0 or self.corner_learning_steps < 0:
+            raise ValueError("trials and max_steps must be >= 1, learning_steps and corner_learning_steps >= 0")
+        if self.spge_rollout_length < 0:
+            raise ValueError("spge_rollout_length must be >= 0")
         if not 0.0 < self.initial_probability < 1.0:
             raise ValueError("initial_probability must be in (0, 1)")
+        if self.perturbation not in PERTURBATIONS:
+            raise ValueError(f"perturbation must be one of {PERTURBATIONS}, got {self.perturbation!r}")
+        if self.perturbation_scale < 0.0:
+            raise ValueError("perturbation_scale must be >= 0")
+
+    def delta(self) -> Delta:
+        return Delta(self.perturbation, self.perturbation_scale, self.perturbation_seed)
 
 
-def design_gains(env: CartpoleEnv, scale: float, seed: int) -> dict[str, np.ndarray]:
-    """K_opt from the DARE on env's own linearised model, and K_opt +/- Delta."""
+def design_gains(env: CartpoleEnv, delta: Delta) -> dict[str, np.ndarray]:
+    """K_opt from the DARE on env's own linearised model, and K_opt +/- delta."""
     model = linearised_model(env.model(), env.config.dt)
     optimal = lqr_gain(model, env.q, env.r)
     return {
         "K_opt": optimal,
-        "K1": perturbed_gain(optimal, scale, +1, seed),
-        "K2": perturbed_gain(optimal, scale, -1, seed),
+        "K1": perturb_gain(optimal, delta.perturbation, delta.scale, +1, delta.seed),
+        "K2": perturb_gain(optimal, delta.perturbation, delta.scale, -1, delta.seed),
     }
 
 
@@ -101,10 +153,16 @@ def evaluate_mixture(
     return {"mean_steps": float(np.mean(steps_upright)), "falls": falls}
 
 
-def make_learner(name: str, theta_init: list[float], seed: int) -> Learner:
-    """The learner for the table: SPGE (fast or paper settings) or ACIL (nac / ac)."""
+def make_learner(
+    name: str, theta_init: list[float], seed: int, spge_rollout_length: int | None = None
+) -> Learner:
+    """The learner for the table: SPGE (fast or paper settings) or ACIL (nac / ac).
+
+    spge_rollout_length replaces fast()'s lt for "spge" (None keeps it).
+    """
     if name == "spge":
-        return SPGE(SPGEConfig.fast(theta_init=theta_init), len(theta_init), seed=seed)
+        overrides = {} if spge_rollout_length is None else {"rollout_length": spge_rollout_length}
+        return SPGE(SPGEConfig.fast(theta_init=theta_init, **overrides), len(theta_init), seed=seed)
     if name == "spge-paper":
         config = SPGEConfig(theta_init=theta_init, gradient_norm=10.0)
         return SPGE(config, len(theta_init), seed=seed)
@@ -213,13 +271,21 @@ def theta_for(probability: float) -> list[float]:
     return [math.log(probability / (1.0 - probability)), 0.0]
 
 
+def _learner(config: CartpoleExperimentConfig, theta_init: list[float]) -> Learner:
+    return make_learner(config.learner, theta_init, config.seed, config.spge_rollout_length)
+
+
+def _learner_settings(config: CartpoleExperimentConfig) -> dict[str, Any]:
+    return {"spge_rollout_length": config.spge_rollout_length} if config.learner == "spge" else {}
+
+
 def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[str, Any]:
     """The table: K1, K2, the learned mixture of {K1, K2}, and K_opt."""
     config.validate()
     with _env(config) as env:
-        gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
+        gains = design_gains(env, config.delta())
         pair = [gains["K1"], gains["K2"]]
-        learner = make_learner(config.learner, theta_for(config.initial_probability), config.seed)
+        learner = _learner(config, theta_for(config.initial_probability))
         learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
         learned = np.array(learning.pop("probabilities"))
 
@@ -234,19 +300,24 @@ def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[s
             "K2": row([gains["K2"]], np.ones(1), "K2"),
             "learned": {**row(pair, learned, "learned"), "probabilities": learned.tolist()},
             "K_opt": row([gains["K_opt"]], np.ones(1), "K_opt"),
-            "learning": {"algorithm": config.learner, **learning},
+            "learning": {"algorithm": config.learner, **learning, **_learner_settings(config)},
             "setup": {
+                "operating_point": config.operating_point(),
                 "gains": {name: gain.tolist() for name, gain in gains.items()},
                 "spectral_radius": {
                     name: closed_loop_spectral_radius(model, gain) for name, gain in gains.items()
                 },
+                "perturbation": config.perturbation,
                 "perturbation_scale": config.perturbation_scale,
                 "perturbation_seed": config.perturbation_seed,
+                "is_paper_delta": config.delta() == PAPER_DELTA,
+                "paper_delta_std": PAPER_STD,
                 "trials": config.trials,
                 "max_steps": config.max_steps,
                 "initial_probability_K1": config.initial_probability,
                 "urdf": config.urdf,
             },
+            "paper_values": PAPER_TABLE_VALUES,
         }
     return result
 
@@ -255,28 +326,39 @@ def run_corner(config: CartpoleExperimentConfig, progress: bool = True) -> dict[
     """{K_opt, K_opt + Delta} from pi(K_opt) = 0.2; success means pi(K_opt) >= 0.9."""
     config.validate()
     with _env(config) as env:
-        gains = design_gains(env, config.perturbation_scale, config.perturbation_seed)
+        gains = design_gains(env, config.delta())
         pair = [gains["K_opt"], gains["K1"]]
-        learner = make_learner(config.learner, theta_for(0.2), config.seed)
-        learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
+        learner = _learner(config, theta_for(0.2))
+        learning = learn_mixture(env, pair, learner, config.corner_learning_steps, config.seed, progress)
     probabilities = learning.pop("probabilities")
     return {
         "controllers": ["K_opt", "K1"],
         "initial_probability_K_opt": 0.2,
         "probabilities": probabilities,
         "success": probabilities[0] >= 0.9,
-        "learning": {"algorithm": config.learner, **learning},
+        "operating_point": config.operating_point(),
+        "learning": {"algorithm": config.learner, **learning, **_learner_settings(config)},
     }
 
 
 def format_table(result: dict[str, Any]) -> str:
-    """The table as text, in the paper's columns."""
+    """The table as text, in the paper's columns, with the paper's values beside."""
     learned = result["learned"]["probabilities"]
+    paper = result.get("paper_values", PAPER_TABLE_VALUES)
     label = f"learned ({learned[0]:.2f}, {learned[1]:.2f})"
-    lines = [f"{'controller':<24}{'mean steps upright':>20}{'falls':>8}"]
+    setup = result["setup"]
+    lines = [
+        f"operating point {setup.get('operating_point', 'custom')}: {setup.get('perturbation', 'relative')} Delta, "
+        f"scale {setup['perturbation_scale']:g}, seed {setup['perturbation_seed']}; "
+        f"{setup['trials']} trials of <= {setup['max_steps']} steps",
+        f"{'controller':<24}{'mean steps upright':>20}{'falls':>8}   paper's values: mean rounds, falls of 100",
+    ]
     for key, name in (("K1", "K1 = K_opt + Delta"), ("K2", "K2 = K_opt - Delta"),
                       ("learned", label), ("K_opt", "K_opt")):
-        lines.append(f"{name:<24}{result[key]['mean_steps']:>20.1f}{result[key]['falls']:>8d}")
+        theirs = paper[key]
+        mean = "-" if theirs["mean_steps"] is None else f"{theirs['mean_steps']}"
+        lines.append(f"{name:<24}{result[key]['mean_steps']:>20.1f}{result[key]['falls']:>8d}"
+                     f"   {mean:>6}, {theirs['falls']}")
     learning = result["learning"]
     lines.append(
         f"learned online by {learning['algorithm']} in {learning['steps']} steps "

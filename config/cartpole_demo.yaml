@@ -1,6 +1,9 @@
-# Cartpole demo: the paper's table setting (appendix 'Cartpole Experiments').
+# Cartpole demo: the table's harsh operating point (appendix 'Cartpole Experiments').
 # Two unstable base controllers K1 = K_opt + Delta, K2 = K_opt - Delta (one
 # seeded relative Delta, scale 0.7, seed 11) that a mixer learns to mix.
+# The table's paper point is `perturbation: absolute`, `perturbation_scale: 5.0`,
+# `seed: 446` on k1 and k2 (experiments/paper/cartpole_operating_points.py); its
+# SPGE needs rollouts of 500 steps, longer than the mixer's spge (fast) settings.
 # Start the controllers with a node-name remap, e.g.
 #   ros2 run improper_ros lqr_controller --ros-args -r __node:=k1 --params-file config/cartpole_demo.yaml
 # `improper-ros demo cartpole` loads this file for every node and overrides the
@@ -26,6 +29,7 @@ k1:
   ros__parameters:
     controller_name: k1
     pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
+    perturbation: relative
     perturbation_scale: 0.7
     perturbation_sign: 1
     seed: 11
@@ -34,6 +38,7 @@ k2:
   ros__parameters:
     controller_name: k2
     pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
+    perturbation: relative
     perturbation_scale: 0.7
     perturbation_sign: -1
     seed: 11

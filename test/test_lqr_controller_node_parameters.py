@@ -45,6 +45,34 @@ def test_gain_is_dare_then_perturbed_then_explicit(node) -> None:
     np.testing.assert_allclose(node.controller.gain, [1.0, 2.0, 3.0, 4.0])
 
 
+def test_absolute_perturbation_gives_the_tables_paper_point_gains(node) -> None:
+    """The table's K1/K2 at the paper point (absolute std 5.0, seed 446) from the node's own parameters."""
+    from improper_ros.envs.cartpole import CartpoleEnv
+    from improper_ros.experiments.paper.cartpole_operating_points import PAPER_DELTA
+    from improper_ros.experiments.paper.cartpole_table import design_gains
+
+    with CartpoleEnv() as env:
+        table = design_gains(env, PAPER_DELTA)
+        inertia = env.model().pole_inertia
+    for sign, name in ((1, "K1"), (-1, "K2")):
+        results = node.set_parameters([
+            Parameter("pole_inertia", value=inertia),
+            Parameter("perturbation", value="absolute"),
+            Parameter("perturbation_scale", value=PAPER_DELTA.scale),
+            Parameter("perturbation_sign", value=sign),
+            Parameter("seed", value=PAPER_DELTA.seed),
+        ])
+        assert all(r.successful for r in results)
+        np.testing.assert_allclose(node.controller.gain, table[name], rtol=1e-6)
+
+
+def test_unknown_perturbation_is_rejected_and_keeps_the_gain(node) -> None:
+    before = node.controller.gain.copy()
+    result = node.set_parameters([Parameter("perturbation", value="multiplicative")])[0]
+    assert not result.successful and "perturbation" in result.reason
+    np.testing.assert_allclose(node.controller.gain, before)
+
+
 def test_bad_cost_is_rejected_with_a_reason_and_keeps_the_gain(node) -> None:
     before = node.controller.gain.copy()
     result = node.set_parameters([Parameter("q_diag", value=[1.0, 1.0])])[0]

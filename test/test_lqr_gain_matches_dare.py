@@ -12,11 +12,13 @@ from improper_ros.envs.cartpole import CartpoleEnv
 from improper_ros.policies.lqr import (
     CartpoleModel,
     LQRController,
+    absolute_perturbed_gain,
     closed_loop_spectral_radius,
     continuous_model,
     default_cost,
     linearised_model,
     lqr_gain,
+    perturb_gain,
     perturbed_gain,
 )
 
@@ -85,6 +87,21 @@ def test_perturbation_is_relative_seeded_and_mirrored() -> None:
     assert closed_loop_spectral_radius(MODEL, minus) > 1.0
     with pytest.raises(ValueError):
         perturbed_gain(gain, 0.7, 0, seed=1)
+
+
+def test_absolute_perturbation_is_the_papers_seeded_and_mirrored() -> None:
+    gain = lqr_gain(MODEL)
+    plus = absolute_perturbed_gain(gain, 0.1, +1, seed=3)
+    minus = absolute_perturbed_gain(gain, 0.1, -1, seed=3)
+    np.testing.assert_allclose((plus + minus) / 2, gain)
+    # Delta_i = std N(0, 1): independent of |K_i|, the same draw as the relative form's
+    np.testing.assert_allclose((plus - gain) / 0.1, np.random.default_rng(3).standard_normal(4))
+    np.testing.assert_array_equal(perturb_gain(gain, "absolute", 0.1, +1, 3), plus)
+    np.testing.assert_array_equal(perturb_gain(gain, "relative", 0.7, -1, 11), perturbed_gain(gain, 0.7, -1, 11))
+    with pytest.raises(ValueError, match="perturbation"):
+        perturb_gain(gain, "multiplicative", 0.1, +1, 3)
+    with pytest.raises(ValueError, match="scale"):
+        absolute_perturbed_gain(gain, -0.1, +1, 3)
 
 
 def test_force_limit_clips() -> None:

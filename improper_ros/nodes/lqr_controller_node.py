@@ -8,9 +8,11 @@ answer would shift them all by one); unstamped states are always answered.
 The gain K is the `gain` parameter when it has 4 entries; otherwise it
 is designed by DARE on the linearised model of the `cart_mass`, `pole_mass`,
 `pole_half_length`, `pole_inertia`, `gravity`, `dt` parameters with cost
-`q_diag`, `r`, and perturbed as K_opt + perturbation_sign * Delta,
-Delta_i = perturbation_scale |K_i| N(0, 1) drawn with `seed`. Gain parameters
-can be changed at run time; invalid values are rejected with a reason.
+`q_diag`, `r`, and perturbed as K_opt + perturbation_sign * Delta with one
+seeded draw (`seed`): `perturbation: absolute` is the paper's
+Delta_i = perturbation_scale N(0, 1) (scale = the std), `relative` is
+Delta_i = perturbation_scale |K_i| N(0, 1). Gain parameters can be changed at
+run time; invalid values are rejected with a reason.
 """
 
 from __future__ import annotations
@@ -33,11 +35,12 @@ from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.policies.lqr import (
+    PERTURBATIONS,
     CartpoleModel,
     LQRController,
     linearised_model,
     lqr_gain,
-    perturbed_gain,
+    perturb_gain,
 )
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -51,6 +54,7 @@ GAIN_PARAMETERS = (
     "dt",
     "q_diag",
     "r",
+    "perturbation",
     "perturbation_scale",
     "perturbation_sign",
     "seed",
@@ -76,7 +80,10 @@ class LqrControllerNode(Node):
         declare("dt", 0.02, "control period of the discretised model (s)", _positive(1.0))
         declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q of the LQR cost")
         declare("r", 0.1, "R of the LQR cost", _positive(1e6))
-        declare("perturbation_scale", 0.0, "s in Delta_i = s |K_i| N(0, 1)", _positive(100.0))
+        # relative by default: configs written before `perturbation` existed keep their gains
+        declare("perturbation", "relative", "form of Delta: absolute (s N(0, 1)) or relative (s |K_i| N(0, 1))")
+        declare("perturbation_scale", 0.0, "s of Delta: its std when absolute, of |K_i| N(0, 1) when relative",
+                _positive(100.0))
         declare(
             "perturbation_sign",
             1,
@@ -122,8 +129,12 @@ class LqrControllerNode(Node):
         if q_diag.shape != (4,) or np.any(q_diag < 0.0):
             raise ValueError(f"q_diag needs 4 non-negative entries, got {q_diag.tolist()}")
         optimal = lqr_gain(linearised_model(model, float(value("dt"))), np.diag(q_diag), float(value("r")))
-        gain = perturbed_gain(
-            optimal, float(value("perturbation_scale")), int(value("perturbation_sign")), int(value("seed"))
+        perturbation = str(value("perturbation"))
+        if perturbation not in PERTURBATIONS:
+            raise ValueError(f"perturbation must be one of {', '.join(PERTURBATIONS)}, got {perturbation!r}")
+        gain = perturb_gain(
+            optimal, perturbation, float(value("perturbation_scale")), int(value("perturbation_sign")),
+            int(value("seed")),
         )
         return LQRController(gain, limit)
 

@@ -150,7 +150,8 @@ def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:
         help="cartpole_sim, lqr_controllers K_opt +/- Delta and the SPGE mixer as ROS processes",
         description=(
             "Run cartpole_sim, two lqr_controllers (K1 = K_opt + Delta, K2 = K_opt - Delta, the "
-            "table's Delta) and the mixer learning online with SPGE from pi(K1) = 0.9, record a bag, "
+            "harsh table's Delta: `experiment cartpole --delta harsh`) and the mixer learning online "
+            "with SPGE from pi(K1) = 0.9, record a bag, "
             "write runs/<timestamp>/report.md with plots, and compare the learned mixture with the "
             "in-process twin of the same graph (same seed and settings)."
         ),

@@ -1,7 +1,13 @@
 """The cartpole demo: cartpole_sim, two lqr_controllers (K1 = K_opt + Delta,
-K2 = K_opt - Delta, the table's seeded Delta), the mixer (SPGE, from
+K2 = K_opt - Delta, the harsh table's seeded Delta), the mixer (SPGE, from
 pi(K1) = 0.9) and a recorder as separate ROS processes on a private domain,
 then a report from the bag and a check against the in-process twin.
+
+The demo runs the table's harsh operating point (relative Delta, scale 0.7,
+seed 11; cartpole_operating_points.py), not the paper point: the paper point's
+falls come late in an episode, so its SPGE needs rollouts of lt = 499, and the
+mixer takes SPGEConfig.fast()'s lt = 200 (it has no rollout-length parameter).
+Under the harsh Delta both gains fall early and fast() learns the mixture.
 
 The twin (experiments.cartpole.learn_continuing) replays what the graph
 computes: the same sim seed, the same per-tick sampling draw of the mixer
@@ -38,26 +44,28 @@ import numpy as np
 from tqdm import tqdm
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
+from improper_ros.experiments.paper.cartpole_operating_points import HARSH_DELTA, Delta
 
 DEMO_TOPICS = [
     "/state", "/reward", "/done", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",
     "/controllers/k1/command", "/controllers/k2/command", "/diagnostics",
 ]
 CONTROLLERS = ("k1", "k2")
-# table's learned row: at most this many falls in 100 trials of 500 steps (test_cartpole_table_*)
+# the harsh table's learned row: at most this many falls in 100 trials of 500 steps (test_cartpole_table_*)
 TABLE_LEARNED_FALLS = 2
 
 
 @dataclass
 class CartpoleDemoConfig:
-    """The demo's settings; the defaults are the table's (cartpole.CartpoleExperimentConfig)."""
+    """The demo's settings; the defaults are the harsh table's (CartpoleExperimentConfig.at("harsh"))."""
 
     steps: int = 150_000  # simulator steps in total (the table's learning_steps)
     seed: int = 0  # sim's initial states, mixer's sampling and SPGE's directions
     episode_steps: int = 201  # the sim's episode cap; see the module docstring
     initial_probability: float = 0.9  # pi(K1) at the start
-    perturbation_scale: float = 0.7
-    perturbation_seed: int = 11
+    perturbation: str = HARSH_DELTA.perturbation
+    perturbation_scale: float = HARSH_DELTA.scale
+    perturbation_seed: int = HARSH_DELTA.seed
     urdf: str = "gym"
     trials: int = 100  # evaluation of the learned mixture, in-process, 500-step cap
     evaluation_steps: int = 500
@@ -84,7 +92,7 @@ def design(config: CartpoleDemoConfig) -> dict[str, np.ndarray]:
     from improper_ros.experiments.paper.cartpole_table import design_gains
 
     with CartpoleEnv(CartpoleConfig(urdf=config.urdf)) as env:
-        return design_gains(env, config.perturbation_scale, config.perturbation_seed)
+        return design_gains(env, Delta(config.perturbation, config.perturbation_scale, config.perturbation_seed))
 
 
 def demo_config_file() -> Path:
@@ -267,6 +275,8 @@ def _cartpole_section(result: dict[str, Any]) -> str:
         "",
         f"- steps: {ros['steps']} through ROS, {twin['steps']} in the twin (same seed {result['config']['seed']}, "
         f"episode cap {result['config']['episode_steps']})",
+        f"- Delta: {result['config']['perturbation']}, scale {result['config']['perturbation_scale']:g}, "
+        f"seed {result['config']['perturbation_seed']}",
         f"- final softmax(theta) (K1, K2): ROS {pair(ros['final_mixture'])}, twin {pair(twin['final_mixture'])}, "
         f"max difference {result['max_probability_difference']:.4f}",
         f"- episodes: ROS {ros['episodes']} ({ros['falls']} falls), twin {twin['episodes']} ({twin['falls']} falls)",

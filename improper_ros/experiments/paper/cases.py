@@ -125,17 +125,23 @@ TWO = ("serve:0", "serve:1")
 PATH4_CONTROLLERS = ("max_weight", "mer", "serve:0+2", "serve:1+3", "serve:0+3")
 
 CASES: tuple[PaperCase, ...] = (
+    # the cartpole table's paper operating point (cartpole_operating_points.py): its Delta, and SPGE
+    # rollouts of lt = 499 (fast() has 200) so that a rollout sees the falls, which come late
     PaperCase(
         name="spge_cartpole_corner", title="SPGE, cartpole {K_opt, K_opt+Delta}", figure="Fig. 2(a)",
         family="spge", env="cartpole", controllers=("K_opt", "K_opt+Delta"), target=(1.0, 0.0),
-        steps=150_000, start=(0.2, 0.8), record_every=500,
-        notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module",
+        steps=500_000, start=(0.2, 0.8), record_every=500,
+        extra={"spge": {"rollout_length": 499}},
+        notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module; the table's paper-point Delta; "
+              "SPGE tuned: lt 499 (SPGEConfig.fast() otherwise)",
     ),
     PaperCase(
         name="spge_cartpole_mixture", title="SPGE, cartpole {K_opt-Delta, K_opt+Delta}", figure="Fig. 2(b)",
         family="spge", env="cartpole", controllers=("K_opt+Delta", "K_opt-Delta"), target=(0.5, 0.5),
         steps=150_000, start=(0.9, 0.1), record_every=500,
-        notes="target = the fixed-mixture grid point with most steps upright (computed per run)",
+        extra={"spge": {"rollout_length": 499}},
+        notes="target = the fixed-mixture grid point with most steps upright (computed per run); the table's "
+              "paper-point Delta; SPGE tuned: lt 499 (SPGEConfig.fast() otherwise)",
     ),
     PaperCase(
         name="spge_path4", title="SPGE, 4-queue path graph, MW/MER/{1,3}/{2,4}/{1,4}", figure="Fig. 2(c)",

@@ -32,11 +32,13 @@ SPEEDUP = 100
 
 
 def _cartpole_setup() -> tuple[dict[str, np.ndarray], Any]:
+    """Gains of Fig. 2(a)/(b): the cartpole table's Delta at the paper's operating point."""
     from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+    from improper_ros.experiments.paper.cartpole_operating_points import PAPER_DELTA
     from improper_ros.experiments.paper.cartpole_table import design_gains
 
     env = CartpoleEnv(CartpoleConfig())
-    gains = design_gains(env, 0.7, 11)
+    gains = design_gains(env, PAPER_DELTA)
     return {"K_opt": gains["K_opt"], "K_opt+Delta": gains["K1"], "K_opt-Delta": gains["K2"]}, env
 
 
@@ -176,7 +178,8 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
 
         summary["delay_table"] = delay_table(size.delay_trials)
         tiny = size_name == "tiny"
-        summary["falls_table"] = falls_table(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500)
+        summary["falls_table"] = falls_table(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500,
+                                             search_delta=not tiny)
     summary["seconds"] = time.perf_counter() - began
     # CPU time too: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = time.process_time() - cpu_began

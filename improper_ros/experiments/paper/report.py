@@ -131,12 +131,68 @@ def delay_lines(table: dict[str, Any]) -> list[str]:
 
 
 def falls_lines(table: dict[str, Any]) -> list[str]:
-    lines = ["| controller | mean steps upright (cap 500) | falls | paper falls (of 100) |", "|---|---|---|---|"]
-    for name, row in table["rows"].items():
-        label = name if name != "learned" else f"K_conv = learned {_fmt(row['probabilities'])}"
-        lines.append(f"| {label} | {row['mean_steps']:.1f} | {row['falls']} of {table['setup']['trials']} | "
-                     f"{table['paper'][name]} |")
+    """Both operating points' tables, the paper's values, and the delta rule's search if it ran."""
+    lines: list[str] = []
+    for title, experiment in (("Paper's operating point", table), ("Harsh Delta", table.get("harsh"))):
+        if experiment is not None:
+            lines += [f"**{title}.** {_falls_setup(experiment)}", "", *_falls_rows(experiment), ""]
+    paper = table.get("paper_values")
+    if paper:
+        lines += ["**The paper's values** (its appendix table; K_conv is the mixture its SPGE learned, "
+                  "K_opt's row is its text).", "",
+                  "| controller | mean rounds upright (cap 500) | falls of 100 |", "|---|---|---|"]
+        for name, row in paper.items():
+            label = f"K_conv {_fmt(row['probabilities'])}" if name == "learned" else _CONTROLLER_LABELS[name]
+            mean = "not given" if row["mean_steps"] is None else row["mean_steps"]
+            lines.append(f"| {label} | {mean} | {row['falls']} |")
+        lines.append("")
+    if "delta_search" in table:
+        lines += _delta_search_lines(table["delta_search"])
     return lines
+
+
+_CONTROLLER_LABELS = {"K1": "K1 = K_opt + Delta", "K2": "K2 = K_opt - Delta", "K_opt": "K_opt"}
+
+
+def _falls_setup(experiment: dict[str, Any]) -> str:
+    setup, learning = experiment["setup"], experiment["learning"]
+    delta = f"Delta {setup['perturbation']}, scale {setup['perturbation_scale']:g}, seed {setup['perturbation_seed']}"
+    if setup["perturbation"] == "absolute":
+        ratio = setup["perturbation_scale"] / setup["paper_delta_std"]
+        delta += f" (entries' std {ratio:g}x the paper's {setup['paper_delta_std']:g})"
+    rollout = f" (lt {learning['spge_rollout_length']})" if "spge_rollout_length" in learning else ""
+    return (f"{delta}; {setup['trials']} trials of at most {setup['max_steps']} steps; the mixture learned by "
+            f"{learning['algorithm']}{rollout} from pi(K1) = {setup['initial_probability_K1']:g} in "
+            f"{learning['steps']} steps ({learning['episodes']} episodes).")
+
+
+def _falls_rows(experiment: dict[str, Any]) -> list[str]:
+    trials = experiment["setup"]["trials"]
+    lines = [f"| controller | mean steps upright (cap {experiment['setup']['max_steps']}) | falls |", "|---|---|---|"]
+    for name, row in experiment["rows"].items():
+        label = f"learned {_fmt(row['probabilities'])}" if name == "learned" else _CONTROLLER_LABELS[name]
+        lines.append(f"| {label} | {row['mean_steps']:.1f} | {row['falls']} of {trials} |")
+    return lines
+
+
+def _delta_search_lines(search: dict[str, Any]) -> list[str]:
+    rule = search["rule"]
+    low, high = rule["falls_band"]
+    lines = [f"**The rule that picked the paper point's Delta**, rerun here on the batched dynamics: the first std "
+             f"of {', '.join(f'{s:g}' for s in rule['std_ladder'])} with a seed in 0..{rule['seeds_per_std'] - 1} "
+             f"whose K1 and K2 both fall in {low}-{high} of {rule['trials']} starts; its first such seed.", "",
+             "| std | seeds tried | K1 in the band | pick |", "|---|---|---|---|"]
+    for rung in search["rungs"]:
+        pick = "-" if rung["pick"] is None else rung["pick"]
+        lines.append(f"| {rung['std']:g} | {rung['seeds_tried']} | {rung['k1_in_band']} | {pick} |")
+    pick = search["pick"]
+    if pick is None:
+        lines.append("\nNo std on the ladder has a qualifying seed.")
+    else:
+        falls = search["falls"]
+        lines += ["", f"Pick: std {pick['scale']:g}, seed {pick['seed']}: K1 falls {falls['K1']}, K2 {falls['K2']} "
+                      f"times (mean steps {falls['K1_mean_steps']:.1f}, {falls['K2_mean_steps']:.1f})."]
+    return [*lines, ""]
 
 
 def chain_lines() -> list[str]:
@@ -198,6 +254,4 @@ DISCREPANCIES = [
     "- spge_path4's default variant simulates each antithetic pair of rollouts with common random numbers "
     "(paper_runner.run_trial, case extra 'crn'): the estimator is SPGE's antithetic GradEst, only the "
     "rollouts' random streams are shared; the paper draws them independently.",
-    "- Cartpole falls: K1/K2 fall in all trials here (paper: 38 and 46 of 100) with the cartpole module's "
-    "Delta (scale 0.7, seed 11); K_conv and K_opt never fall (paper: 8 and 0).",
 ]

@@ -1,5 +1,9 @@
 """The paper's two tables: path-graph mean packet delays and cartpole falls.
 
+Falls: the cartpole table at both operating points (cartpole_operating_points.py),
+the paper's own values beside them, and optionally the rule's search that
+picked the paper point's Delta.
+
 Delays: each base controller alone on the 4-queue path graph at rates 0.495,
 mean delay by Little's law = mean total backlog / total arrival rate. The
 paper (200 trials) does not give horizon or buffer; these are parameters,
@@ -13,12 +17,11 @@ from typing import Any
 
 import numpy as np
 
-from improper_ros.experiments.paper.cartpole_table import CartpoleExperimentConfig, run_table
+from improper_ros.experiments.paper.cartpole_table import PAPER_TABLE_VALUES, CartpoleExperimentConfig, run_table
 from improper_ros.experiments.paper.cases import PATH4_CONTROLLERS, PaperCase
 from improper_ros.experiments.paper.runner import run_trial
 
 PAPER_DELAYS = {"max_weight": 22.11, "mer": 20.96, "serve:0+2": 80.10, "serve:1+3": 80.22, "serve:0+3": 80.13}
-PAPER_FALLS = {"K1": 38, "K2": 46, "learned": 8, "K_opt": 0}
 
 DELAY_CASE = PaperCase(
     name="path4_delays", title="path graph delays", figure="Table 2", family="fixed", env="queue",
@@ -46,9 +49,24 @@ def delay_table(trials: int, slots: int = 5_000, buffer: int = 80) -> dict[str, 
             "rows": rows, "paper": PAPER_DELAYS}
 
 
-def falls_table(trials: int, learning_steps: int, max_steps: int = 500) -> dict[str, Any]:
-    result = run_table(
-        CartpoleExperimentConfig(trials=trials, learning_steps=learning_steps, max_steps=max_steps), progress=False,
-    )
+def falls_experiment(point: str, trials: int, learning_steps: int, max_steps: int) -> dict[str, Any]:
+    """The falls table at one operating point: rows, setup and learning of run_table."""
+    config = CartpoleExperimentConfig.at(point, trials=trials, learning_steps=learning_steps, max_steps=max_steps)
+    result = run_table(config, progress=False)
     return {"rows": {k: result[k] for k in ("K1", "K2", "learned", "K_opt")}, "setup": result["setup"],
-            "learning": result["learning"], "paper": PAPER_FALLS}
+            "learning": result["learning"]}
+
+
+def falls_table(trials: int, learning_steps: int, max_steps: int = 500, search_delta: bool = False) -> dict[str, Any]:
+    """The paper point's table at the top level (rows, setup, learning), the harsh point's under "harsh",
+    the paper's values under "paper_values", and the delta rule's search when search_delta."""
+    table = falls_experiment("paper", trials, learning_steps, max_steps)
+    table["harsh"] = falls_experiment("harsh", trials, learning_steps, max_steps)
+    table["paper_values"] = PAPER_TABLE_VALUES
+    if search_delta:
+        from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+        from improper_ros.experiments.paper.delta_rule import find_paper_delta
+
+        with CartpoleEnv(CartpoleConfig(max_steps=max_steps)) as env:
+            table["delta_search"] = find_paper_delta(env).as_dict()
+    return table

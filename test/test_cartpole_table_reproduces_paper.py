@@ -107,3 +107,25 @@ def test_cli_rejects_bad_settings(capsys) -> None:
     args = _parser().parse_args(["cartpole", "--perturbation-scale", "-1", "--quiet"])
     assert args.func(args) == 2
     assert "perturbation_scale" in capsys.readouterr().err
+
+
+def test_cli_search_delta_uses_the_rules_pick_and_reports_the_search(tmp_path, monkeypatch) -> None:
+    """Wiring only (the rule itself: test_cartpole_delta_rule_picks_the_cached_seed): a stand-in rule
+    whose pick differs from the cached one must be the table's Delta, and its search the JSON's."""
+    from improper_ros.experiments.paper import delta_rule
+    from improper_ros.experiments.paper.cartpole_operating_points import Delta
+
+    def stand_in(env, progress=False):
+        return delta_rule.DeltaSearch(Delta("absolute", 2.0, 7), {"K1": 30, "K2": 31, "K1_mean_steps": 490.0,
+                                                                  "K2_mean_steps": 489.0},
+                                      [{"std": 2.0, "seeds_tried": 8, "k1_in_band": 1, "pick": 7}])
+
+    monkeypatch.setattr(delta_rule, "find_paper_delta", stand_in)
+    out = tmp_path / "table.json"
+    args = _parser().parse_args(["cartpole", "--search-delta", "--trials", "1", "--max-steps", "10",
+                                 "--learning-steps", "50", "--json", str(out), "--quiet"])
+    assert args.func(args) == 0
+    result = json.loads(out.read_text())
+    assert (result["setup"]["perturbation_scale"], result["setup"]["perturbation_seed"]) == (2.0, 7)
+    assert result["setup"]["operating_point"] == "custom"
+    assert result["delta_search"]["pick"] == {"perturbation": "absolute", "scale": 2.0, "seed": 7}

@@ -310,7 +310,6 @@ def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[s
                 "perturbation": config.perturbation,
                 "perturbation_scale": config.perturbation_scale,
                 "perturbation_seed": config.perturbation_seed,
-                "is_paper_delta": config.delta() == PAPER_DELTA,
                 "paper_delta_std": PAPER_STD,
                 "trials": config.trials,
                 "max_steps": config.max_steps,

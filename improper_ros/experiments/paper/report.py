@@ -156,8 +156,9 @@ _CONTROLLER_LABELS = {"K1": "K1 = K_opt + Delta", "K2": "K2 = K_opt - Delta", "K
 
 def _falls_setup(experiment: dict[str, Any]) -> str:
     setup, learning = experiment["setup"], experiment["learning"]
-    delta = f"Delta {setup['perturbation']}, scale {setup['perturbation_scale']:g}, seed {setup['perturbation_seed']}"
-    if setup["perturbation"] == "absolute":
+    form = setup.get("perturbation", "relative")  # summaries written before the paper point were relative
+    delta = f"Delta {form}, scale {setup['perturbation_scale']:g}, seed {setup['perturbation_seed']}"
+    if form == "absolute":
         ratio = setup["perturbation_scale"] / setup["paper_delta_std"]
         delta += f" (entries' std {ratio:g}x the paper's {setup['paper_delta_std']:g})"
     rollout = f" (lt {learning['spge_rollout_length']})" if "spge_rollout_length" in learning else ""

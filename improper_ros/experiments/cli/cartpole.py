@@ -37,7 +37,7 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
             "pi(K1) = 0.9, and K_opt; --corner runs {K_opt, K_opt + Delta} from "
             "pi(K_opt) = 0.2. --delta paper (default) is the paper's absolute Delta at the seed "
             "and std its rule picks (experiments/paper/cartpole_operating_points.py); --delta harsh "
-            "is the relative Delta (scale 0.7, seed 11) under which K1 and K2 fall in every trial."
+            "is the relative Delta (scale 0.7, seed 11) that the table used first."
         ),
     )
     parser.add_argument("--table", action="store_true", help="run the table (default)")

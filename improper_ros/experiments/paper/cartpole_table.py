@@ -4,9 +4,9 @@ Base controllers K1 = K_opt + Delta and K2 = K_opt - Delta, with K_opt from the
 DARE on the linearised pybullet cartpole and one seeded perturbation Delta for
 the whole table: by default the paper's absolute N(0, std^2) draw at the
 operating point the rule of delta_rule.py picks, or the harsh relative one
-(cartpole_operating_points.py has both and why). Each row runs the same `trials` initial states for
-up to `max_steps` steps and reports the mean number of steps before a fall
-(capped at max_steps) and the number of falls. The `learned` row is the
+(cartpole_operating_points.py has both and why). Each row runs the same
+`trials` initial states for up to `max_steps` steps and reports the mean
+number of steps before a fall (capped at max_steps) and the number of falls. The `learned` row is the
 mixture a learner (SPGE or ACIL) found online, starting from pi(K1) = 0.9, and
 evaluated frozen. PAPER_TABLE_VALUES are the paper's own numbers (its K_conv
 row is the mixture its SPGE learned), for a column labelled as such.
@@ -59,7 +59,7 @@ PAPER_TABLE_VALUES: dict[str, dict[str, Any]] = {
 
 @dataclass
 class CartpoleExperimentConfig:
-    """Everything that defines one table; the defaults are the measured setting."""
+    """Everything that defines one table; the defaults are the paper operating point (`at("paper")`)."""
 
     urdf: str = "gym"
     perturbation: str = PAPER_DELTA.perturbation

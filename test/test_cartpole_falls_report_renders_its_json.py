@@ -32,7 +32,8 @@ def test_both_points_paper_values_and_search_come_from_the_data() -> None:
     text = "\n".join(falls_lines(table))
     print(text)
     assert "Delta absolute, scale 3, seed 123 (entries' std 30x the paper's 0.1)" in text
-    assert "77 trials of at most 433 steps" in text and "(lt 432)" in text and "12345 steps (67 episodes)" in text
+    assert "77 trials of at most 433 steps" in text and "12345 steps (67 episodes)" in text
+    assert "(lt 432; deviation: SPGEConfig.fast() has lt 200)" in text
     assert "| K1 = K_opt + Delta | 411.2 | 31 of 77 |" in text  # 411.25 rounds to even
     assert "| learned (0.37, 0.63) | 499.5 | 3 of 77 |" in text
     assert "Delta relative, scale 0.7, seed 11;" in text and "| K2 = K_opt - Delta | 202.8 | 98 of 77 |" in text

@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 from typing import Any
 
+from improper_ros.core.spge import SPGEConfig
 from improper_ros.envs import chain_mdp
 
 
@@ -161,7 +162,11 @@ def _falls_setup(experiment: dict[str, Any]) -> str:
     if form == "absolute":
         ratio = setup["perturbation_scale"] / setup["paper_delta_std"]
         delta += f" (entries' std {ratio:g}x the paper's {setup['paper_delta_std']:g})"
-    rollout = f" (lt {learning['spge_rollout_length']})" if "spge_rollout_length" in learning else ""
+    rollout = ""
+    if "spge_rollout_length" in learning:
+        fast = SPGEConfig.fast().rollout_length
+        lt = learning["spge_rollout_length"]
+        rollout = f" (lt {lt})" if lt == fast else f" (lt {lt}; deviation: SPGEConfig.fast() has lt {fast})"
     return (f"{delta}; {setup['trials']} trials of at most {setup['max_steps']} steps; the mixture learned by "
             f"{learning['algorithm']}{rollout} from pi(K1) = {setup['initial_probability_K1']:g} in "
             f"{learning['steps']} steps ({learning['episodes']} episodes).")

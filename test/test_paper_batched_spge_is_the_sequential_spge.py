@@ -70,12 +70,13 @@ def test_batched_spge_equals_the_sequential_run_on_the_same_random_streams() -> 
     random streams the second.
     """
     from improper_ros.envs.cartpole import CartpoleEnv
+    from improper_ros.experiments.paper.cartpole_operating_points import OPERATING_POINTS
     from improper_ros.experiments.paper.cartpole_table import design_gains
 
     case = select_cases(["spge_cartpole_corner"])[0]
     env = CartpoleEnv()
     try:
-        gains = design_gains(env, 0.7, 11)
+        gains = design_gains(env, OPERATING_POINTS["harsh"].delta)  # falls early: SPGE has a signal
         named = {"K_opt": gains["K_opt"], "K_opt+Delta": gains["K1"]}
         steps, seed = 12_500, 3  # four full updates of 3,100 steps (fewer if a pole falls) and a part
         sequential = run_trial(case, "spge", "paper", steps, seed, cartpole=(named, env))

@@ -13,6 +13,7 @@ import pytest
 
 from improper_ros.core import checkpoint as checkpoint_module
 from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, set_aside
 from improper_ros.core.mixer_core import MixerCore
 
@@ -94,4 +95,16 @@ def test_checkpoint_of_other_controllers_is_refused_unchanged() -> None:
     theta = other.learner.theta.copy()
     with pytest.raises(ValueError, match="controllers"):
         other.restore(payload, "nac")
+    np.testing.assert_array_equal(other.learner.theta, theta)
+
+
+def test_checkpoint_of_another_algorithm_or_learner_is_refused_saying_why() -> None:
+    payload = _learning_core().checkpoint("nac")
+    other = MixerCore(["a", "b"], ACIL(ACILConfig(actor_batch=4, critic_batch=2, critic_iterations=1), 2, 2))
+    theta = other.learner.theta.copy()
+    with pytest.raises(ValueError, match="algorithm 'nac', this mixer runs 'ac'"):
+        other.restore(payload, "ac")
+    robust = MixerCore(["a", "b"], build_acil("nac", 2, 2, {}))
+    with pytest.raises(ValueError, match="another learner: addons"):
+        robust.restore(payload, "nac")  # same algorithm name, other add-ons and critic
     np.testing.assert_array_equal(other.learner.theta, theta)

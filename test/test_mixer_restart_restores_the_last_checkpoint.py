@@ -68,3 +68,34 @@ def test_kill_9_then_restart_resumes_from_the_checkpoint(tmp_path: Path) -> None
             if process is not None:
                 process.stop()
         harness.close()
+
+
+def test_a_checkpoint_of_another_algorithm_starts_fresh_with_a_warning_and_is_kept(tmp_path: Path) -> None:
+    domain = domain_for(5)
+    checkpoint = tmp_path / "mixer.json"
+    harness = Harness(domain)
+    controllers = [controller(f"c{i}", i, domain, tmp_path) for i in range(2)]
+    exp3 = {"algorithm": "exp3", "controllers": "[c0,c1]", "checkpoint_path": str(checkpoint),
+            "checkpoint_period": str(PERIOD)}
+    first = mixer(domain, tmp_path, exp3, "exp3.log")
+    second = None
+    try:
+        harness.wait_for(checkpoint.exists, 30.0, "the exp3 mixer's first checkpoint")
+        first.stop()
+        saved = checkpoint.read_bytes()
+        started = time.monotonic()
+        second = mixer(domain, tmp_path, {**exp3, **LEARNING}, "nac.log")
+        harness.wait_for(lambda: any(t > started for t, _ in harness.learning), 20.0, "the nac mixer ticking")
+        log = (tmp_path / "nac.log").read_text()
+        assert "WARN" in log and "does not fit this mixer: checkpoint is for algorithm 'exp3'" in log, log
+        assert "restored learning" not in log
+        kept = tmp_path / "mixer.json.mismatch-0"
+        assert kept.read_bytes() == saved, "the other algorithm's learning is kept, not overwritten"
+        with harness.lock:
+            fresh = next(values for t, values in harness.learning if t > started)
+        assert [fresh["theta_c0"], fresh["theta_c1"]] == [1.0, 1.0], "a fresh start at theta_0"
+    finally:
+        for process in (second, first, *controllers):
+            if process is not None:
+                process.stop()
+        harness.close()

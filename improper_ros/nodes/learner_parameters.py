@@ -84,13 +84,14 @@ def acil_settings(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def deviations_line(values: Mapping[str, Any]) -> str:
-    """One log line: how this configuration differs from the paper's ACIL (empty if it does not)."""
-    differs = paper_deviations(acil_settings(values))
+    """One log line: how these parameters differ from the paper's ACIL (restart aside: see the module)."""
+    differs = {k: v for k, v in paper_deviations(acil_settings(values)).items() if k != "restart"}
     if not differs:
-        return ""
-    parts = []
-    for name, (value, paper) in differs.items():
-        shown = value if name != "robust_addons" else list(value)
-        why = " (a mixer cannot reset the system it runs on)" if name == "restart" else ""
-        parts.append(f"{name} {shown} (paper: {list(paper) if name == 'robust_addons' else paper}){why}")
-    return "differs from the paper's ACIL in: " + "; ".join(parts)
+        return "exactly the paper's ACIL parameters"
+    shown = [f"{name} {list(value) if name == 'robust_addons' else value} "
+             f"(paper: {list(paper) if name == 'robust_addons' else paper})" for name, (value, paper) in differs.items()]
+    return "differs from the paper's ACIL in: " + "; ".join(shown)
+
+
+ONE_TRAJECTORY = ("learning from one trajectory, no restarts to rho (Alg. 2's P_bar): a mixer cannot reset "
+                  "the system it runs beside")

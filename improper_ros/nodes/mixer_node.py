@@ -37,7 +37,7 @@ from improper_ros.core.learners import make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore
 from improper_ros.core.mixture import softmax
 from improper_ros.nodes.hot_path import enable_hot_path
-from improper_ros.nodes.learner_parameters import deviations_line
+from improper_ros.nodes.learner_parameters import ONE_TRAJECTORY, deviations_line
 from improper_ros.nodes.message_adapters import (
     InputRejected,
     LabelledArray,
@@ -142,8 +142,8 @@ class MixerNode(Node):
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
         if self._p("algorithm") in ("nac", "ac"):
-            differs = deviations_line(self._current_parameters())
-            self.get_logger().info(f"variant {self._p('variant')}: {differs or 'exactly the paper ACIL'}")
+            self.get_logger().info(f"variant {self._p('variant')}: {deviations_line(self._current_parameters())}")
+            self.get_logger().info(ONE_TRAJECTORY)
 
     # --- wiring -------------------------------------------------------------
     def _p(self, name: str) -> Any:

@@ -88,8 +88,10 @@ def deviations_line(values: Mapping[str, Any]) -> str:
     differs = {k: v for k, v in paper_deviations(acil_settings(values)).items() if k != "restart"}
     if not differs:
         return "exactly the paper's ACIL parameters"
-    shown = [f"{name} {list(value) if name == 'robust_addons' else value} "
-             f"(paper: {list(paper) if name == 'robust_addons' else paper})" for name, (value, paper) in differs.items()]
+    def show(name: str, value: Any) -> Any:
+        return list(value) if name == "robust_addons" else value
+
+    shown = [f"{name} {show(name, value)} (paper: {show(name, paper)})" for name, (value, paper) in differs.items()]
     return "differs from the paper's ACIL in: " + "; ".join(shown)
 
 

@@ -9,6 +9,7 @@ from typing import Any
 
 from tqdm import tqdm
 
+from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.learners import LEARNER_ALGORITHMS
 
 
@@ -21,7 +22,11 @@ def register(subparsers: Any) -> None:
                        help="serve:<q>[+<q>], lqf, max_weight, mer")
     queue.add_argument("--network", default="two_queue", help="two_queue or path4")
     queue.add_argument("--algorithm", choices=LEARNER_ALGORITHMS, default="nac")
-    queue.add_argument("--variant", choices=("robust", "paper"), default="robust")
+    queue.add_argument("--variant", choices=("robust", "paper"), default="robust",
+                       help="every learner setting not given here takes this variant's value")
+    queue.add_argument("--robust-addons", nargs="*", default=None, metavar="ADDON",
+                       help=f"add-ons on top of the variant, some of {', '.join(ADDON_NAMES)} (none: no add-ons)")
+    queue.add_argument("--features", default=None, help="critic features (default: the variant's)")
     queue.add_argument("--steps", type=int, default=20_000)
     queue.add_argument("--seeds", type=int, default=10)
     queue.add_argument("--theta-init", type=float, nargs="+", default=None)
@@ -46,7 +51,7 @@ def run_queue_command(args: argparse.Namespace) -> int:
         rates=args.rates, controllers=args.controllers, algorithm=args.algorithm, steps=args.steps,
         seeds=args.seeds, network=args.network, buffer=args.buffer, theta_init=args.theta_init,
         switch_at=args.switch_at, rates_after=args.rates_after, tie_break=args.tie_break,
-        settings={"variant": args.variant},
+        settings={"variant": args.variant, "robust_addons": args.robust_addons, "features": args.features},
     )
     with tqdm(total=args.steps * args.seeds, desc="queue experiment", unit="tick", unit_scale=True) as bar:
         result = run_experiment(experiment, progress=bar.update)

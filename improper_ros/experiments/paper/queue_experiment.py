@@ -101,10 +101,11 @@ def best_fixed_mixture(
     return float(grid[int(np.argmin(backlog))])
 
 
-def steps_to_band(result: Rollout, target: float, index: int = 0, after: int = 0) -> int | None:
-    """Steps after `after` until pi[index] enters the 0.05 band around target and holds it to the end."""
+def steps_to_band(result: Rollout, target: float, index: int = 0, after: int = 0, end: int | None = None) -> int | None:
+    """Steps after `after` until pi[index] enters the 0.05 band around target and holds it to `end`
+    (None: the end of the run)."""
     probabilities = np.asarray(result.probabilities)[:, [index]]
-    return enter_and_hold(result.steps, probabilities, [target], start=after).hit
+    return enter_and_hold(result.steps, probabilities, [target], start=after, end=end).hit
 
 
 def run_experiment(
@@ -139,7 +140,7 @@ def run_experiment(
         }
         if best is not None:
             run["best_fixed"] = [best, 1 - best]
-            run["steps_to_band"] = steps_to_band(result, best)
+            run["steps_to_band"] = steps_to_band(result, best, end=experiment.switch_at)
         if best_after is not None:
             run["best_fixed_after_switch"] = [best_after, 1 - best_after]
             run["steps_to_band_after_switch"] = steps_to_band(result, best_after, after=experiment.switch_at)

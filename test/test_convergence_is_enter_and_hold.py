@@ -39,6 +39,15 @@ def test_leaving_at_the_last_checkpoint_is_no_convergence() -> None:
     assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit is None
 
 
+def test_entering_at_the_last_checkpoint_holds_nothing() -> None:
+    p = np.full(len(STEPS), 0.8)
+    p[-1] = 0.5
+    assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit is None
+    assert enter_and_hold(STEPS, _mixtures(p), TARGET, window=500).hit is None
+    p[-2] = 0.5
+    assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit == 1900
+
+
 def test_median_counts_a_run_that_never_got_there_as_infinite() -> None:
     assert median_steps([100, None, 300]) == 300
     assert median_steps([100, None, None]) is None

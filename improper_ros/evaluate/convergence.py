@@ -2,8 +2,8 @@
 
 A run converges to a target mixture pi* at step c when max_m |pi_c(m) - pi*(m)| < tolerance
 (0.05) at checkpoint c and at every later checkpoint of the phase: to the phase's end by default,
-or for a stated `window` of steps after c. A run already inside the band when the phase starts is
-not credited (hit None, started_inside True): a learner that never moves must not "reach" a
+or for a stated `window` of steps after c; an entry at the phase's last checkpoint holds nothing
+and is not credited. A run already inside the band when the phase starts is not credited (hit None, started_inside True): a learner that never moves must not "reach" a
 target it happened to start at. Tests, experiments, the CLI's JSON and BENCHMARKS.md all use
 enter_and_hold, so "steps to the band" means the same thing everywhere.
 """
@@ -51,9 +51,9 @@ def enter_and_hold(
     if window is None:
         # the first checkpoint from which every later one of the phase is inside
         suffix_inside = np.logical_and.accumulate(held[::-1])[::-1]
-        first = np.flatnonzero(suffix_inside)
+        first = np.flatnonzero(suffix_inside[:-1])  # the last checkpoint alone holds nothing
         return Convergence(int(steps_arr[phase[first[0]]] - start) if first.size else None)
-    for position, index in enumerate(phase):
+    for position, index in enumerate(phase[:-1]):
         if not held[position]:
             continue
         span = steps_arr[phase[position:]] <= min(last, steps_arr[index] + window)

@@ -3,8 +3,9 @@
 A run converges to a target mixture pi* at step c when max_m |pi_c(m) - pi*(m)| < tolerance
 (0.05) at checkpoint c and at every later checkpoint of the phase: to the phase's end by default,
 or for a stated `window` of steps after c; an entry at the phase's last checkpoint holds nothing
-and is not credited. A run already inside the band when the phase starts is not credited (hit None, started_inside True): a learner that never moves must not "reach" a
-target it happened to start at. Tests, experiments, the CLI's JSON and BENCHMARKS.md all use
+and is not credited. A run already inside the band when the phase starts is not credited (hit
+None, started_inside True): a learner that never moves must not "reach" a target it happened to
+start at. Tests, experiments, the CLI's JSON and BENCHMARKS.md all use
 enter_and_hold, so "steps to the band" means the same thing everywhere.
 """
 

@@ -26,6 +26,9 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--cases", nargs="+", default=None, choices=[c.name for c in CASES],
                         help="only these cases")
     parser.add_argument("--no-tables", action="store_true", help="skip the delay and falls tables")
+    parser.add_argument("--seed", type=int, default=0, help="trial k of every case runs with seed SEED + k")
+    parser.add_argument("--trials", type=int, default=None,
+                        help="default-variant trials per case (default: the size's)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
     parser.set_defaults(func=run, size="full")
     assert set(SIZES) >= {"tiny", "quick", "full"}
@@ -34,7 +37,8 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     from improper_ros.experiments.paper.pipeline import run_paper
 
-    summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet)
+    summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet,
+                        seed=args.seed, trials=args.trials)
     print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s)")
     return 0
 

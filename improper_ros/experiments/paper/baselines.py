@@ -25,11 +25,11 @@ def score_trial(case: PaperCase, trial: Any) -> float:
     return tail_mean(trial.costs)
 
 
-def score_mixture(case: PaperCase, probs: list[float], steps: int, trials: int) -> float:
+def score_mixture(case: PaperCase, probs: list[float], steps: int, seeds: list[int]) -> float:
     if case.env == "chain":
         return chain_mdp.exact_value(probs, CHAIN_DISCOUNT)
     spec = "fixed:" + ",".join(str(p) for p in probs)
-    return float(np.mean([tail_mean(run_trial(case, spec, "default", steps, s).costs) for s in range(trials)]))
+    return float(np.mean([tail_mean(run_trial(case, spec, "default", steps, s).costs) for s in seeds]))
 
 
 def mixture_grid(m: int, points: int) -> list[list[float]]:
@@ -40,19 +40,19 @@ def mixture_grid(m: int, points: int) -> list[list[float]]:
     return [*corners, [1.0 / m] * m]
 
 
-def run_baselines(case: PaperCase, steps: int, trials: int, grid: int,
+def run_baselines(case: PaperCase, steps: int, seeds: list[int], grid: int,
                   learner_scores: dict[str, list[float]] | None = None) -> dict[str, Any]:
     better = max if case.env == "chain" else min
     m = len(case.controllers)
-    singles = {name: score_mixture(case, list(np.eye(m)[i]), steps, trials) for i, name in enumerate(case.controllers)}
+    singles = {name: score_mixture(case, list(np.eye(m)[i]), steps, seeds) for i, name in enumerate(case.controllers)}
     best_single = better(singles, key=singles.get)
-    mixtures = [(probs, score_mixture(case, probs, steps, trials)) for probs in mixture_grid(m, grid)]
+    mixtures = [(probs, score_mixture(case, probs, steps, seeds)) for probs in mixture_grid(m, grid)]
     best_probs, best_score = better(mixtures, key=lambda x: x[1])
     learners = dict(learner_scores or {})
     for algorithm in ("exp3", "nac", "ac"):
         if algorithm not in learners:
             learners[algorithm] = [score_trial(case, run_trial(case, algorithm, "default", steps, s))
-                                   for s in range(trials)]
+                                   for s in seeds]
     return {
         "score": "V(s_1), higher is better" if case.env == "chain" else "tail mean backlog, lower is better",
         "singles": singles, "best_single": [best_single, singles[best_single]],

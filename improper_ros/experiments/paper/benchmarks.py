@@ -117,7 +117,7 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
                   *baseline_table(summary["cases"]), "", *exp3_lines(summary["cases"]), ""]
         if "delay_table" in summary:
             lines += ["### Path-graph mean packet delays", "", *delay_lines(summary["delay_table"]), "",
-                      *path_graph_lines(summary["cases"], summary["delay_table"]), ""]
+                      *path_graph_lines(summary["cases"], summary["delay_table"], summary.get("path4_analysis")), ""]
         if "falls_table" in summary:
             lines += ["### Cartpole falls", "", *falls_lines(summary["falls_table"]), ""]
     else:

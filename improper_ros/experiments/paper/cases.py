@@ -30,15 +30,16 @@ class Size:
     cartpole_trials: int  # evaluation starts of the cartpole falls table (paper: 100)
     baseline_grid: int  # points of the fixed-mixture grid
     baseline_trials: int  # seeds of every baseline (the first seeds of the default variant)
+    path4_pairs: int  # paired MER/MW rollouts of the path-graph analysis (path4_analysis)
 
 
 SIZE_SETTINGS = {
     "tiny": Size(trials=2, paper_trials=1, scale=0.02, paper_cap=20_000, delay_trials=2,
-                 cartpole_trials=3, baseline_grid=3, baseline_trials=1),
+                 cartpole_trials=3, baseline_grid=3, baseline_trials=1, path4_pairs=10),
     "quick": Size(trials=4, paper_trials=1, scale=1.0, paper_cap=30_000_000, delay_trials=40,
-                  cartpole_trials=100, baseline_grid=11, baseline_trials=2),
+                  cartpole_trials=100, baseline_grid=11, baseline_trials=2, path4_pairs=100),
     "full": Size(trials=20, paper_trials=5, scale=1.0, paper_cap=100_000_000, delay_trials=200,
-                 cartpole_trials=100, baseline_grid=21, baseline_trials=20),
+                 cartpole_trials=100, baseline_grid=21, baseline_trials=20, path4_pairs=300),
 }
 
 
@@ -132,8 +133,7 @@ CASES: tuple[PaperCase, ...] = (
         family="spge", env="cartpole", controllers=("K_opt", "K_opt+Delta"), target=(1.0, 0.0),
         steps=500_000, start=(0.2, 0.8), record_every=500,
         extra={"spge": {"rollout_length": 499}},
-        notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module; the table's paper-point Delta; "
-              "SPGE tuned: lt 499 (SPGEConfig.fast() otherwise)",
+        notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module; the table's paper-point Delta",
     ),
     PaperCase(
         name="spge_cartpole_mixture", title="SPGE, cartpole {K_opt-Delta, K_opt+Delta}", figure="Fig. 2(b)",
@@ -141,25 +141,23 @@ CASES: tuple[PaperCase, ...] = (
         steps=150_000, start=(0.9, 0.1), record_every=500,
         extra={"spge": {"rollout_length": 499}},
         notes="target = the fixed-mixture grid point with most steps upright (computed per run); the table's "
-              "paper-point Delta; SPGE tuned: lt 499 (SPGEConfig.fast() otherwise)",
+              "paper-point Delta",
     ),
     PaperCase(
         name="spge_path4", title="SPGE, 4-queue path graph, MW/MER/{1,3}/{2,4}/{1,4}", figure="Fig. 2(c)",
         family="spge", env="queue", network="path4", controllers=PATH4_CONTROLLERS,
         target=(0.0, 1.0, 0.0, 0.0, 0.0), rates=(0.495,) * 4, steps=300_000, tie_break="max_weight",
         record_every=500,
-        # tuned for this case (SPGE's own knobs): a 10x larger normalised step (1.0 per update), 500-step,
-        # gamma 0.998 rollouts, so a rollout sees queues build up, perturbation alpha 1.0; and common random
-        # numbers (crn): each -u rollout replays the arrivals and controller uniforms of its +u rollout, so the
-        # antithetic difference measures MER vs MW (paired std ~240 vs a 470 return gap, unpaired ~1840)
+        # tuned for this case (SPGE's own knobs): a 10x larger normalised step, long, little-discounted
+        # rollouts, so a rollout sees queues build up, a wide perturbation; and common random numbers (crn):
+        # each -u rollout replays the arrivals and controller uniforms of its +u rollout, so the antithetic
+        # difference measures MER vs MW (path4_analysis measures how much that pairing removes, every run)
         extra={"spge": {"learning_rate": 0.1, "rollout_length": 500, "discount": 0.998, "perturbation": 1.0},
                "crn": True, "paper_cap": 12_000_000},
-        notes="MER ties broken by MaxWeight (random ties make MER unstable here); SPGE tuned: eta 0.1, lt 500, "
-              "gamma 0.998, alpha 1.0 (SPGEConfig.fast() otherwise); deviation: the default variant's antithetic "
-              "rollout pairs use common random numbers (same arrivals, same controller uniforms, both from empty "
-              "queues); tuning runs: seeds 0-5 reach pi(MER) = 1 in 64500-120500 steps, seeds 6 and 7 lock into "
-              "the MaxWeight corner (V is convex in pi(MER) there, so the gradient toward MER is tiny); the paper "
-              "variant's budget is capped at 1.2e7 steps",
+        notes="MER ties broken by MaxWeight (random ties make MER unstable here); deviation: the default "
+              "variant's antithetic rollout pairs use common random numbers (same arrivals, same controller "
+              "uniforms, both from empty queues); per-trial outcomes and the paired MER/MW comparison are in "
+              "the discrepancies below",
     ),
     PaperCase(
         name="spge_two_queue_varying", title="SPGE, 2 queues, (0.3,0.6)->(0.6,0.3)->(0.49,0.49)",
@@ -167,7 +165,7 @@ CASES: tuple[PaperCase, ...] = (
         rates=(0.3, 0.6), switches=((1 / 3, (0.6, 0.3)), (2 / 3, (0.49, 0.49))), steps=600_000,
         record_every=500,
         phase_targets=(two_queue_target((0.3, 0.6)), two_queue_target((0.6, 0.3)), (0.5, 0.5)),
-        notes="phase targets by the square-root rule: (0.35, 0.65), (0.65, 0.35), (0.5, 0.5)",
+        notes="phase targets by the square-root rule (cases.two_queue_target)",
     ),
     PaperCase(
         name="spge_chain", title="SPGE, chain MDP {K1, K2}", figure="appendix, chain MDP figure",
@@ -176,7 +174,7 @@ CASES: tuple[PaperCase, ...] = (
         # normalised steps of eta * 10: SPGEConfig.fast()'s 0.2 jitters pi by ~0.07 around the flat optimum,
         # more than the 0.05 band; 0.05 per update stays inside it
         extra={"spge": {"learning_rate": 0.005}},
-        notes="SPGE tuned: eta 0.005 (SPGEConfig.fast() otherwise), so the normalised step stays inside the band",
+        notes="SPGE tuned so the normalised step stays inside the band",
     ),
     PaperCase(
         name="nac_equal_rates", title="NACIL, 2 queues, lambda = (0.4, 0.4)", figure="Fig. 3(a)",

@@ -89,15 +89,18 @@ def paper_trial(case: PaperCase, steps: int, seed: int, cartpole: Any | None, ba
     return run_trial(case, case.family, "paper", steps, seed, progress=bar.update)
 
 
-def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> dict[str, Any]:
-    """Default variant over the whole schedule; the paper variant phase by phase with >= 100x budgets."""
+def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm, seed: int = 0) -> dict[str, Any]:
+    """Default variant over the whole schedule; the paper variant phase by phase with >= 100x budgets.
+
+    Trial k of either variant runs with seed `seed + k`.
+    """
     steps = case_steps(case, size)
     extra: dict[str, Any] = {}
     if case.name == "spge_cartpole_mixture" and cartpole is not None:
         extra["grid_target"] = cartpole_mixture_target(*cartpole, size.baseline_grid, min(size.cartpole_trials, 30))
         case = dataclasses.replace(case, target=tuple(extra["grid_target"]["target"]))
     start = time.perf_counter()
-    default = [run_trial(case, case.family, "default", steps, s, cartpole=cartpole, progress=bar.update)
+    default = [run_trial(case, case.family, "default", steps, seed + s, cartpole=cartpole, progress=bar.update)
                for s in range(size.trials)]
     phases = []
     paper_trials: list[list[Trial]] = []
@@ -112,7 +115,7 @@ def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> di
         bar.total += size.paper_trials * budget
         bar.refresh()
         pcase = case.phase_case(phase)
-        trials = [paper_trial(pcase, budget, s, cartpole, bar) for s in range(size.paper_trials)]
+        trials = [paper_trial(pcase, budget, seed + s, cartpole, bar) for s in range(size.paper_trials)]
         paper_trials.append(trials)
         theirs = _phase_hits(trials, dataclasses.replace(phase, start=0, end=budget))
         speedup = None
@@ -132,9 +135,9 @@ def run_case(case: PaperCase, size: Size, cartpole: Any | None, bar: tqdm) -> di
     if case.family == "nac":
         from improper_ros.experiments.paper.baselines import run_baselines, score_trial
 
-        seeds = min(size.baseline_trials, size.trials)
-        own = {"nac": [score_trial(case, t) for t in default[:seeds]]}
-        result["baselines"] = run_baselines(case, steps, seeds, size.baseline_grid, own)
+        count = min(size.baseline_trials, size.trials)
+        own = {"nac": [score_trial(case, t) for t in default[:count]]}
+        result["baselines"] = run_baselines(case, steps, [seed + s for s in range(count)], size.baseline_grid, own)
     return result
 
 
@@ -154,11 +157,14 @@ def _concatenated_block(case: PaperCase, per_phase: list[list[Trial]]) -> dict[s
 
 
 def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = None,
-              tables: bool = True, progress: bool = True) -> dict[str, Any]:
+              tables: bool = True, progress: bool = True, seed: int = 0, trials: int | None = None) -> dict[str, Any]:
+    """Every selected case, the tables and the analyses into out/; `trials` overrides the size's count."""
     from improper_ros.experiments.paper.plots import plot_case
     from improper_ros.experiments.paper.report import write_report
 
     size = SIZE_SETTINGS[size_name]
+    if trials is not None:
+        size = dataclasses.replace(size, trials=trials)
     selected = select_cases(cases)
     out.mkdir(parents=True, exist_ok=True)
     began, cpu_began = time.perf_counter(), time.process_time()
@@ -168,18 +174,23 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     with tqdm(total=total, desc="paper", unit="step", unit_scale=True, disable=not progress) as bar:
         for case in selected:
             bar.set_postfix_str(case.name)
-            results[case.name] = run_case(case, size, cartpole, bar)
+            results[case.name] = run_case(case, size, cartpole, bar, seed)
             plot_case(results[case.name], out / f"{case.name}.png")
     if cartpole is not None:
         cartpole[1].close()
-    summary: dict[str, Any] = {"size": size_name, "size_settings": dataclasses.asdict(size), "cases": results}
+    summary: dict[str, Any] = {"size": size_name, "size_settings": dataclasses.asdict(size), "seed": seed,
+                               "cases": results}
     if tables:
         from improper_ros.experiments.paper.tables import delay_table, falls_table
 
-        summary["delay_table"] = delay_table(size.delay_trials)
+        summary["delay_table"] = delay_table(size.delay_trials, seed=seed)
         tiny = size_name == "tiny"
         summary["falls_table"] = falls_table(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500,
-                                             search_delta=not tiny)
+                                             search_delta=not tiny, seed=seed)
+        if "spge_path4" in results:
+            from improper_ros.experiments.paper.path4_analysis import mer_vs_max_weight
+
+            summary["path4_analysis"] = mer_vs_max_weight(select_cases(["spge_path4"])[0], size.path4_pairs, seed)
     summary["seconds"] = time.perf_counter() - began
     # CPU time too: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = time.process_time() - cpu_began

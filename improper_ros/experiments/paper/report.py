@@ -8,6 +8,7 @@ from typing import Any
 
 from improper_ros.core.spge import SPGEConfig
 from improper_ros.envs import chain_mdp
+from improper_ros.experiments.paper.cases import two_queue_target
 
 
 def _steps(value: float | None, budget: int) -> str:
@@ -48,15 +49,16 @@ def convergence_table(cases: dict[str, Any]) -> list[str]:
 
 CONVERGENCE_RULE = (
     "Steps to pi* count from the start of each rate phase (the switch) until max_m |pi(m) - pi*(m)| < 0.05 "
-    "holds at a checkpoint and at the next 10 checkpoints (or to the phase's end), before the next switch; "
-    "a run already inside the band at the phase's start is not credited. Default = ACILConfig() / "
-    "SPGEConfig.fast() over the case's whole schedule. Paper = ACILConfig.paper() / SPGEConfig(), run "
-    "phase by phase as a stationary run with that phase's rates, started at the previous phase's pi* (a "
-    "perfect tracker's state at the switch; phase 1: the case's start), with a budget of 100x the default's "
-    "median for that phase, so '> B' proves >= 100x ('>= Nx' in the ratio column). Where the default did not "
-    "converge, the paper variant gets the same phase length and no ratio is claimed. The paper variant of "
-    "the cartpole cases runs on a batched numpy copy of the pybullet dynamics (paper_batched.py; equal to "
-    "CartpoleEnv within 1e-12 per step, tested)."
+    "holds from a checkpoint to the phase's end (evaluate.convergence.enter_and_hold: enter the band and stay "
+    "in it, before the next switch or the end of the run); a run already inside the band at the phase's start "
+    "is not credited. Default = the robust variant (core.acil_variants) / SPGEConfig.fast() over the case's "
+    "whole schedule. Paper = variant paper (Alg. 2-3 exactly) / SPGEConfig(), run phase by phase as a "
+    "stationary run with that phase's rates, started at the previous phase's pi* (a perfect tracker's state at "
+    "the switch; phase 1: the case's start), with a budget of 100x the default's median for that phase, so "
+    "'> B' proves >= 100x ('>= Nx' in the ratio column). Where the default did not converge, the paper variant "
+    "gets the same phase length and no ratio is claimed. The paper variant of the cartpole cases runs on a "
+    "batched numpy copy of the pybullet dynamics and of the sequential SPGE (experiments/paper/batched.py; "
+    "tested equal to the sequential run on the same random streams)."
 )
 
 
@@ -96,33 +98,49 @@ def exp3_lines(cases: dict[str, Any]) -> list[str]:
     return out
 
 
-def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None) -> list[str]:
-    """What SPGE did on the path graph, trial by trial, next to the MER/MW delay gap it has to detect."""
+def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None,
+                     analysis: dict[str, Any] | None = None) -> list[str]:
+    """What SPGE did on the path graph, trial by trial, and the MER/MW gap it has to detect (all from data)."""
     r = cases.get("spge_path4")
     if r is None:
         return []
+    names = r["case"]["controllers"]
+    mer, mw = names.index("mer"), names.index("max_weight")
     hits = r["phases"][0]["default"]["hits"]
-    ends = "; ".join(f"{_fmt(f)} (reached: {h if h is not None else 'no'})" for f, h in
-                     zip(r["default"]["finals"], hits, strict=True))
-    gap = ""
+    finals = r["default"]["finals"]
+    ends = "; ".join(f"{_fmt(f)} (reached: {h if h is not None else 'no'})" for f, h in zip(finals, hits, strict=True))
+    reached = sum(h is not None for h in hits)
+    stuck = [f for f, h in zip(finals, hits, strict=True) if h is None]
+    lines = [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial ({', '.join(names)}): {ends}. "
+             f"{reached} of {len(hits)} trials enter and hold pi(MER) within 0.05 of 1"
+             + ("." if not stuck else "; the others end at pi(MER) "
+                + ", ".join(f"{f[mer]:.2f}" for f in stuck) + " and pi(MW) " + ", ".join(f"{f[mw]:.2f}" for f in stuck)
+                + ".")]
     if delays is not None:
-        rows = delays["rows"]
-        gap = (f" Delays here: MER {rows['mer']['mean']:.2f} vs MaxWeight {rows['max_weight']['mean']:.2f} "
-               f"(std error {rows['mer']['stderr']:.2f}); paper 20.96 vs 22.11, a ~5% gap.")
-    return [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial (MW, MER, {{1,3}}, {{2,4}}, "
-            f"{{1,4}}): {ends}.{gap} The three fixed schedules are dropped quickly. MER vs MaxWeight: the default "
-            "variant pairs each antithetic rollout with common random numbers (same arrivals and controller "
-            "uniforms for theta + alpha u and theta - alpha u); measured over 300 paired 500-step rollouts from "
-            "empty queues, MER's discounted return beats MW's by 468 +- 14 with a paired std of 237 (unpaired "
-            "std 1838). Not every seed gets there: in the tuning runs (seeds 0-7, alpha 1.0) seeds 6 and 7 lock "
-            "into the MaxWeight corner, where the return is nearly flat in pi(MER) (+13 +- 3 at pi(MER) = 0.1 vs "
-            "+455 at 1), so 6 of 8 trials reach pi(MER) = 1 and the 4 quick seeds are among the 6."]
+        rows, paper = delays["rows"], delays["paper"]
+        gap = (rows["max_weight"]["mean"] - rows["mer"]["mean"]) / rows["max_weight"]["mean"]
+        paper_gap = (paper["max_weight"] - paper["mer"]) / paper["max_weight"]
+        lines.append(f"- Delays here: MER {rows['mer']['mean']:.2f} vs MaxWeight {rows['max_weight']['mean']:.2f} "
+                     f"(std error {rows['mer']['stderr']:.2f}), a {100 * gap:.0f} % gap; the paper's: "
+                     f"{100 * paper_gap:.0f} %.")
+    if analysis is not None:
+        m, low = analysis["mer"], analysis["low_mer"]
+        lines.append(
+            f"- MER vs MaxWeight in {analysis['pairs']} paired rollouts of {analysis['rollout_length']} steps "
+            f"(gamma {analysis['discount']:g}) from empty queues, on the same arrivals and draws: MER's discounted "
+            f"return beats MW's by {m['mean']:.0f} +- {m['stderr']:.0f}; paired std {m['paired_std']:.0f}, unpaired "
+            f"std {m['unpaired_std']:.0f}, which is why the default variant pairs each antithetic rollout with "
+            f"common random numbers. pi(MER) = {analysis['p_low']:g} (the rest MW) gains only {low['mean']:.0f} "
+            f"+- {low['stderr']:.0f} over MW alone: near the MaxWeight corner the return is nearly flat in pi(MER), "
+            "so a trial that drifts there gets little gradient towards MER.")
+    return lines
 
 
 def delay_lines(table: dict[str, Any]) -> list[str]:
     s = table["settings"]
-    lines = [f"Settings: {s['trials']} trials of {s['slots']} slots, buffer {s['buffer']}, rates 0.495, "
-             f"delay by Little's law (mean backlog / 1.98), MER ties by MaxWeight unless noted.", "",
+    rates = ", ".join(f"{r:g}" for r in s["rates"])
+    lines = [f"Settings: {s['trials']} trials of {s['slots']} slots, buffer {s['buffer']}, rates ({rates}), "
+             f"delay by Little's law (mean backlog / {sum(s['rates']):g}), MER ties by MaxWeight unless noted.", "",
              "| controller | mean delay | std over trials | std error | paper |", "|---|---|---|---|---|"]
     for name, row in table["rows"].items():
         paper = table["paper"].get(name)
@@ -230,34 +248,62 @@ def write_report(summary: dict[str, Any], out: Path) -> None:
     for r in cases.values():
         c = r["case"]
         lines.append(f"- **{c['name']}** ({c['title']}): {r['steps']} steps, {r['default']['trials']} default / "
-                     f"{r['paper']['trials']} paper trials, {r['seconds']:.0f} s. {c['notes']}")
-    lines += ["", "## Discrepancies with the paper", "", *DISCREPANCIES,
-              *path_graph_lines(cases, summary.get("delay_table")),
+                     f"{r['paper']['trials']} paper trials, {r['seconds']:.0f} s. {c['notes']}.{_tuning(c['extra'])}")
+    lines += ["", "## Discrepancies with the paper", "", *discrepancy_lines(summary),
+              *path_graph_lines(cases, summary.get("delay_table"), summary.get("path4_analysis")),
               "- Paper-variant final mixtures (last phase): " + "; ".join(
                   f"{r['case']['name']} {_fmt(r['paper']['final'])}" for r in cases.values())]
     (out / "report.md").write_text("\n".join(lines) + "\n")
 
 
-DISCREPANCIES = [
-    "- Chain MDP: the paper's K_i(left|s_j) = 1 never reaches s_10 literally; 'left' is read as the step "
-    "towards s_10. Its closed forms count the reward of the 9th transition with gamma^9 (exact: gamma^8) and "
-    "count the loops wrongly (1 - 0.09 gamma^2 where the exact recursion gives 1 - 0.9 gamma^2), so its numbers "
-    "are lower than the exact ones; the qualitative claim (the (K1+K2)/2 mixture beats both) holds exactly.",
-    "- Path-graph delays depend on horizon, buffer and MER tie-breaking, none given in the paper; the fixed "
-    "schedules' ~80 is the buffer cap (two unserved queues at 80 each / 1.98), and MER with random ties is "
-    "unstable (row 'mer (random ties)').",
-    "- The paper variant of ACIL (alpha = 1e-4, beta = 1e-3, T_c = 20, phi(s) = s on raw queue lengths) either "
-    "barely moves or, once a queue grows, its critic on raw queue lengths overflows (core/acil.py) and "
-    "the mixture runs to a corner and stays there (its final mixtures are listed below); the paper's axes count "
-    "iterations, not steps. SPGE's paper variant moves theta by exactly eta * 10 = 1e-3 per update of "
-    "10 x 10 rollouts of <= 31 steps on the cartpole: with full-length rollouts (fewer steps only if a pole falls "
-    "within 31 steps) that is >= 5e6 steps for either cartpole target even with exact gradients.",
-    "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
-    "- The paper does not give pi* for the first two phases of Fig. 2(d); they are the square-root rule's "
-    "(paper_cases.two_queue_target), which also gives the paper's (0.555, 0.445) for (0.4, 0.3).",
-    "- Where a paper-variant budget hits a cap (size cap, or the path graph's own 1.2e7, since sequential "
-    "path-graph steps run at ~1e5/s), '>= Nx' is below 100x; the report says so by the number.",
-    "- spge_path4's default variant simulates each antithetic pair of rollouts with common random numbers "
-    "(paper_runner.run_trial, case extra 'crn'): the estimator is SPGE's antithetic GradEst, only the "
-    "rollouts' random streams are shared; the paper draws them independently.",
-]
+def _tuning(extra: dict[str, Any]) -> str:
+    """A case's own settings, as the case declares them (experiments/paper/cases.py)."""
+    parts = []
+    if extra.get("spge"):
+        parts.append("SPGE " + ", ".join(f"{k} {v}" for k, v in extra["spge"].items()) + " (SPGEConfig.fast() "
+                     "otherwise)")
+    if extra.get("acil"):
+        parts.append("ACIL " + ", ".join(f"{k} {v}" for k, v in extra["acil"].items()) + " (robust otherwise)")
+    if extra.get("crn"):
+        parts.append("common random numbers in antithetic pairs")
+    if extra.get("paper_cap"):
+        parts.append(f"paper-variant budget capped at {extra['paper_cap']:.3g} steps")
+    return (" Tuned for this case, default variant: " + "; ".join(parts) + ".") if parts else ""
+
+
+def discrepancy_lines(summary: dict[str, Any]) -> list[str]:
+    """Where this reproduction and the paper part, each sentence's numbers from the run or the configs."""
+    paper_spge = SPGEConfig()
+    steps_per_update = paper_spge.runs * paper_spge.rollouts * (paper_spge.rollout_length + 1)
+    move = paper_spge.learning_rate * 10.0  # eta x the paper's 10 / ||GradValue||
+    lines = [
+        "- Chain MDP: the paper's K_i(left|s_j) = 1 never reaches s_10 literally; 'left' is read as the step "
+        "towards s_10. Its closed forms count the reward of the 9th transition with gamma^9 (exact: gamma^8) and "
+        "count the loops as 1 - 0.09 gamma^2 where the exact recursion gives 1 - 0.9 gamma^2, so its numbers "
+        "are lower than the exact ones; the qualitative claim (the (K1+K2)/2 mixture beats both) holds exactly.",
+    ]
+    delays = summary.get("delay_table")
+    if delays is not None:
+        s = delays["settings"]
+        cap = 2 * s["buffer"] / sum(s["rates"])
+        lines.append(f"- Path-graph delays depend on horizon, buffer and MER tie-breaking, none given in the paper; "
+                     f"a fixed schedule leaves two queues unserved, which fill to the buffer: 2 x {s['buffer']} / "
+                     f"{sum(s['rates']):g} = {cap:.1f}; MER with random ties is unstable (row 'mer (random ties)').")
+    lines += [
+        "- The paper's ACIL settings (variant paper) on the queue cases: see the convergence table's paper column "
+        "and BENCHMARKS.md's ablation, which also has the paper variant with phi(s) = s; the paper's axes count "
+        "iterations, not steps.",
+        f"- SPGE's paper variant moves theta by exactly eta x 10 = {move:g} per update of {paper_spge.runs} x "
+        f"{paper_spge.rollouts} rollouts of <= {paper_spge.rollout_length + 1} steps ({steps_per_update} steps "
+        "when no pole falls), so a target a distance d away in theta needs at least d / "
+        f"{move:g} x {steps_per_update} steps even with exact gradients.",
+        "- SPGE restarts queues empty for every rollout (s_0 ~ mu); its backlog is therefore a transient cost.",
+        "- The paper does not give pi* for the first two phases of Fig. 2(d); they are the square-root rule's "
+        f"(cases.two_queue_target), which also gives the paper's {two_queue_target((0.4, 0.3))} for (0.4, 0.3).",
+        "- Where a paper-variant budget hits a cap (the size's cap, or a case's own paper_cap), '>= Nx' is below "
+        "100x; the ratio column says so by the number.",
+        "- spge_path4's default variant simulates each antithetic pair of rollouts with common random numbers "
+        "(runner.common_random_numbers, case extra 'crn'): the estimator is SPGE's antithetic GradEst, only the "
+        "rollouts' random streams are shared; the paper draws them independently.",
+    ]
+    return lines

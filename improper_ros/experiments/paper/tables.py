@@ -30,38 +30,42 @@ DELAY_CASE = PaperCase(
 )
 
 
-def controller_delay(case: PaperCase, controller: str, trials: int, slots: int) -> dict[str, float]:
+def controller_delay(case: PaperCase, controller: str, trials: int, slots: int, seed: int = 0) -> dict[str, float]:
     single = dataclasses.replace(case, controllers=(controller,))
     delays = []
-    for seed in range(trials):
-        trial = run_trial(single, "fixed:1", "default", slots, seed=20_000 + seed)
+    for trial_index in range(trials):
+        trial = run_trial(single, "fixed:1", "default", slots, seed=20_000 + seed * 1_009 + trial_index)
         delays.append(trial.costs.mean() / sum(case.rates))
     return {"mean": float(np.mean(delays)), "std": float(np.std(delays)),
             "stderr": float(np.std(delays) / np.sqrt(len(delays)))}
 
 
-def delay_table(trials: int, slots: int = 5_000, buffer: int = 80) -> dict[str, Any]:
+def delay_table(trials: int, slots: int = 5_000, buffer: int = 80, seed: int = 0) -> dict[str, Any]:
     case = dataclasses.replace(DELAY_CASE, buffer=buffer)
-    rows = {c: controller_delay(case, c, trials, slots) for c in PATH4_CONTROLLERS}
-    rows["mer (random ties)"] = controller_delay(dataclasses.replace(case, tie_break="random"), "mer", trials, slots)
+    rows = {c: controller_delay(case, c, trials, slots, seed) for c in PATH4_CONTROLLERS}
+    rows["mer (random ties)"] = controller_delay(dataclasses.replace(case, tie_break="random"), "mer", trials, slots,
+                                                 seed)
     return {"settings": {"trials": trials, "slots": slots, "buffer": buffer, "rates": list(case.rates),
-                         "tie_break": "max_weight (MER row also with random)", "delay": "Little: backlog / 1.98"},
+                         "tie_break": "max_weight (MER row also with random)",
+                         "delay": f"Little: backlog / {sum(case.rates):g}"},
             "rows": rows, "paper": PAPER_DELAYS}
 
 
-def falls_experiment(point: str, trials: int, learning_steps: int, max_steps: int) -> dict[str, Any]:
+def falls_experiment(point: str, trials: int, learning_steps: int, max_steps: int, seed: int = 0) -> dict[str, Any]:
     """The falls table at one operating point: rows, setup and learning of run_table."""
-    config = CartpoleExperimentConfig.at(point, trials=trials, learning_steps=learning_steps, max_steps=max_steps)
+    config = CartpoleExperimentConfig.at(point, trials=trials, learning_steps=learning_steps, max_steps=max_steps,
+                                         seed=seed)
     result = run_table(config, progress=False)
     return {"rows": {k: result[k] for k in ("K1", "K2", "learned", "K_opt")}, "setup": result["setup"],
             "learning": result["learning"]}
 
 
-def falls_table(trials: int, learning_steps: int, max_steps: int = 500, search_delta: bool = False) -> dict[str, Any]:
+def falls_table(trials: int, learning_steps: int, max_steps: int = 500, search_delta: bool = False,
+                seed: int = 0) -> dict[str, Any]:
     """The paper point's table at the top level (rows, setup, learning), the harsh point's under "harsh",
     the paper's values under "paper_values", and the delta rule's search when search_delta."""
-    table = falls_experiment("paper", trials, learning_steps, max_steps)
-    table["harsh"] = falls_experiment("harsh", trials, learning_steps, max_steps)
+    table = falls_experiment("paper", trials, learning_steps, max_steps, seed)
+    table["harsh"] = falls_experiment("harsh", trials, learning_steps, max_steps, seed)
     table["paper_values"] = PAPER_TABLE_VALUES
     if search_delta:
         from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv

@@ -77,7 +77,7 @@ def test_report_numbers_are_the_runs_json(runs, run: str) -> None:
         assert cells[9] == f"{result['default']['c_T']:.3f}" and cells[10] == f"{result['paper']['c_T']:.3f}"
     for controller, row in summary["delay_table"]["rows"].items():
         assert f"| {controller} | {row['mean']:.2f} | {row['std']:.2f} | {row['stderr']:.2f} |" in report
-    for controller, row in summary["falls_table"]["rows"].items():
+    for row in summary["falls_table"]["rows"].values():
         assert f"| {row['mean_steps']:.1f} | {row['falls']} of {summary['falls_table']['setup']['trials']} |" in report
     mer = summary["path4_analysis"]["mer"]
     assert (f"paired rollouts of {summary['path4_analysis']['rollout_length']} steps" in report

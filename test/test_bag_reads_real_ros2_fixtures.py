@@ -1,7 +1,13 @@
-"""Bags written by real `ros2 bag record` (rosbag2 test resources) read completely."""
+"""Bags written by real `ros2 bag record` (rosbag2 test resources) read completely.
+
+The fixtures live in ../shared/fixtures/rosbag2 next to the clone (IMPROPER_ROS_FIXTURES overrides
+the path). Missing, these tests fail under CI=true, where the fixtures must be there, and are
+skipped elsewhere with the reason.
+"""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import numpy as np
@@ -9,12 +15,18 @@ import pytest
 
 from improper_ros.bag.reader import bag_info, read_messages
 
-FIXTURES = Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "rosbag2"
+FIXTURES = Path(os.environ.get("IMPROPER_ROS_FIXTURES")
+                or Path(__file__).resolve().parents[1].parent / "shared" / "fixtures" / "rosbag2")
 
-pytestmark = pytest.mark.skipif(
-    not FIXTURES.is_dir(),
-    reason=f"rosbag2 fixtures not found at {FIXTURES} (shared/ next to clone)",
-)
+
+@pytest.fixture(autouse=True)
+def _fixtures_present() -> None:
+    if FIXTURES.is_dir():
+        return
+    reason = f"rosbag2 fixtures not found at {FIXTURES} (shared/ next to the clone)"
+    if os.environ.get("CI", "").strip().lower() in ("true", "1", "yes"):
+        pytest.fail(f"{reason}; CI=true, so they must be there")
+    pytest.skip(reason)
 
 
 @pytest.mark.parametrize("bag", ["mcap_talker", "sqlite3_talker"])

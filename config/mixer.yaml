@@ -3,7 +3,7 @@
 # timeouts, a dead-man lock, a safe fallback and checkpoints.
 # Load with: ros2 run improper_ros mixer --ros-args --params-file config/mixer.yaml
 # Every parameter can also be given with -p name:=value; all but the read-only ones
-# (tick, rate_hz, seed, features, feature_scale, checkpoint_path, *_type, state_size,
+# (tick, rate_hz, seed, variant, robust_addons, features, feature_scale, checkpoint_path, *_type, state_size,
 # done_topic) can be changed at run time and are validated (a rejected change keeps the old value).
 mixer:
   ros__parameters:
@@ -13,16 +13,10 @@ mixer:
     tick: timer                                    # ROS clock: honours use_sim_time
     rate_hz: 20.0
     algorithm: nac                                 # nac, ac, spge, exp3, fixed (with fixed_probabilities)
-    variant: robust
-    actor_step_size: 1.0
-    critic_step_size: 0.5
-    fisher_regularization: 0.1
-    discount: 0.9
-    actor_batch: 50
-    critic_batch: 25
-    critic_iterations: 2
-    features: quadratic
-    feature_scale: 10.0
+    variant: robust        # robust | paper (Alg. 2-3 exactly); every learner parameter not set here takes
+                           # the variant's value (ros2 param get shows it); setting one overrides just it
+    # robust_addons: [nlms, td_standardise, whole_cycle, kesten, trust_region, quadratic]  # the variant's own
+    # actor_step_size: 1.0   # e.g. alpha; the mixer logs every field that differs from the paper's ACIL
     learning_enabled: true
     command_timeout: 0.5                           # seconds (ROS time in timer mode)
     controller_timeouts: ["planner:1.0"]           # "name:seconds"; others use command_timeout

@@ -20,7 +20,8 @@ everything else on a background thread (`ColdPathThread`); a lock shared by
 both means callbacks still never run concurrently, so node code stays
 single-threaded in effect.
 Unclaimed (the node spun by any rclpy executor) the group is an ordinary
-mutually exclusive one.
+mutually exclusive one. The rclpy internals this needs live in
+rclpy_private, which also decides when not to use the loop at all.
 """
 
 from __future__ import annotations
@@ -28,11 +29,9 @@ from __future__ import annotations
 import threading
 import time
 from collections.abc import Callable
-from contextlib import ExitStack
 from typing import Any
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
-from rclpy.exceptions import InvalidHandle
 from rclpy.executors import (
     ConditionReachedException,
     Executor,
@@ -41,10 +40,10 @@ from rclpy.executors import (
     TimeoutException,
 )
 from rclpy.guard_condition import GuardCondition
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
-from rclpy.subscription import Subscription
 from rclpy.timer import Timer
+
+from improper_ros.nodes.rclpy_private import SubscriptionWaitSet, deliver, take
 
 
 class HotPathGroup(MutuallyExclusiveCallbackGroup):
@@ -86,62 +85,26 @@ class HotPathLoop:
         self.wake = GuardCondition(callback=None, callback_group=None, context=node.context)
         group.on_change = self.wake.trigger
         group.claimed = True
-        self._cached: tuple[tuple[Subscription, ...], Any] | None = None
+        self.waiter = SubscriptionWaitSet(node.context)
         self._due: dict[Timer, float] = {}  # monotonic time each of the group's timers runs next
-
-    def _wait_set(self, subscriptions: tuple[Subscription, ...]) -> Any:
-        if self._cached is None or self._cached[0] != subscriptions:
-            wait_set = _rclpy.WaitSet(len(subscriptions), 1, 0, 0, 0, 0, self.node.context.handle)
-            self._cached = (subscriptions, wait_set)
-        return self._cached[1]
 
     def spin_once(self, timeout_sec: float) -> None:
         subscriptions = tuple(s for s in self.node.subscriptions if s.callback_group is self.group)
         timers = [t for t in self.node.timers if t.callback_group is self.group and not t.is_canceled()]
-        with ExitStack() as in_use:
-            # entering a handle defers its destruction (a controller removed meanwhile) past the wait
-            live = []
-            for subscription in subscriptions:
-                try:
-                    in_use.enter_context(subscription.handle)
-                    live.append(subscription)
-                except InvalidHandle:
-                    pass
-            in_use.enter_context(self.wake.handle)
-            in_use.enter_context(self.node.context.handle)
-            wait_set = self._wait_set(tuple(live))
-            wait_set.clear_entities()
-            for subscription in live:
-                wait_set.add_subscription(subscription.handle)
-            wait_set.add_guard_condition(self.wake.handle)
-            if timers:
-                # never sleep past the next timer
-                next_due = min(self._due.setdefault(t, 0.0) for t in timers)
-                timeout_sec = max(0.0, min(timeout_sec, next_due - time.monotonic()))
-            wait_set.wait(int(timeout_sec * 1e9))
-            ready = set(wait_set.get_ready_entities("subscription"))
-            ready_subscriptions = [s for s in live if s.handle.pointer in ready]
-        for subscription in ready_subscriptions:
-            self._take_and_call(subscription)
+        if timers:
+            # never sleep past the next timer
+            next_due = min(self._due.setdefault(t, 0.0) for t in timers)
+            timeout_sec = max(0.0, min(timeout_sec, next_due - time.monotonic()))
+        for subscription in self.waiter.wait(subscriptions, self.wake, timeout_sec):
+            taken = take(subscription)
+            if taken is not None:
+                with self.lock:
+                    deliver(subscription, taken)
         for timer in timers:
             if time.monotonic() >= self._due[timer]:
                 self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9
                 with self.lock:
                     timer.callback()
-
-    def _take_and_call(self, subscription: Subscription) -> None:
-        try:
-            with subscription.handle:
-                taken = subscription.handle.take_message(subscription.msg_type, subscription.raw)
-        except InvalidHandle:
-            return  # destroyed since the wait
-        if taken is None:
-            return
-        with self.lock:
-            if subscription._callback_type is Subscription.CallbackType.MessageOnly:
-                subscription.callback(taken[0])
-            else:
-                subscription.callback(*taken)
 
     def destroy(self) -> None:
         self.group.on_change = None

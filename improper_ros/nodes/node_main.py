@@ -16,7 +16,10 @@ destroy_node and try_shutdown in finally), plus what every node here needs:
 The executor is the SingleThreadedExecutor. A node that sets `hot_path`
 (hot_path.enable_hot_path: the mixer and the base controllers) has its
 per-tick subscriptions served by hot_path.HotPathLoop on the main thread and
-everything else by the executor on a background thread, under one lock.
+everything else by the executor on a background thread, under one lock,
+unless rclpy_private.lean_loop_unavailable() names a reason not to (an
+unchecked rclpy version, a missing internal, IMPROPER_ROS_EXECUTOR=plain):
+then the plain executor serves everything, and the log says why.
 rclpy's experimental EventsExecutor would avoid rebuilding the wait set per
 callback too, but in the Jazzy wheels measured here it spins at full CPU
 without running callbacks and ignores SIGINT; IMPROPER_ROS_EXECUTOR=events
@@ -33,12 +36,12 @@ import threading
 from collections.abc import Callable
 
 import rclpy
-from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from improper_ros.nodes.hot_path import ColdPathThread, HotPathGroup, HotPathLoop
+from improper_ros.nodes.rclpy_private import RCLError, lean_loop_unavailable, plain_executor_forced
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -98,7 +101,11 @@ def run_node(
     executor.add_node(node)
     spin_once, cold_path = executor.spin_once, None
     group = getattr(node, "hot_path", None)
-    if isinstance(group, HotPathGroup):
+    unavailable = lean_loop_unavailable() if isinstance(group, HotPathGroup) else None
+    if unavailable is not None:
+        log = node.get_logger().info if plain_executor_forced() else node.get_logger().warning
+        log(f"plain SingleThreadedExecutor, lean loop off: {unavailable}")
+    elif isinstance(group, HotPathGroup):
         # per-tick subscriptions on this thread, everything else on a background one (see hot_path)
         hot_path = HotPathLoop(node, group, node.callback_lock)
         cold_path = ColdPathThread(executor, node.callback_lock)

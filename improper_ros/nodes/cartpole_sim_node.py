@@ -33,13 +33,13 @@ from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 from std_srvs.srv import Trigger
 
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 
@@ -130,13 +130,19 @@ class CartpoleSimNode(Node):
         self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
         self.done_pub = self.create_publisher(Bool, "done", RELIABLE)
         self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
-        self.create_subscription(Float64, "command", self._on_command, RELIABLE)
+        # command -> step -> state is every step's critical path: node_main's lean loop serves it, and the
+        # kick timer that re-sends states; ~/reset and the final state go through the executor
+        hot_path = enable_hot_path(self)
+        self.create_subscription(Float64, "command", self._on_command, RELIABLE, callback_group=hot_path)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.state = self.env.reset()
         self.last_force = 0.0
         self.kick_period = float(p("kick_period"))
-        self.last_publish = self.get_clock().now()
-        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick)
+        self.last_publish = time.monotonic()
+        # re-filled for every step instead of rebuilt
+        self.state_msg = JointState(name=["x", "theta"])
+        self.clock_msg, self.reward_msg, self.done_msg = Clock(), Float64(), Bool()
+        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, callback_group=hot_path)
 
     def _declare(self, name: str, default: Any, description: str, *ranges: Any, **keyword_ranges: Any) -> None:
         # every simulator parameter needs a restart to take effect
@@ -145,20 +151,21 @@ class CartpoleSimNode(Node):
     def _value(self, name: str) -> Any:
         return self.get_parameter(name).value
 
-    def _stamp(self) -> TimeMsg:
+    def _stamp(self, stamp: TimeMsg) -> TimeMsg:
+        """Set `stamp` to the current step's time (see the module docstring) and return it."""
         nanoseconds = round((self.total_steps + 1) * self.env.config.dt * 1e9) + self.resends
-        return Time(nanoseconds=nanoseconds).to_msg()
+        stamp.sec, stamp.nanosec = divmod(nanoseconds, 1_000_000_000)
+        return stamp
 
     def _publish_state(self) -> None:
         x, x_dot, theta, theta_dot = (float(v) for v in self.state)
-        msg = JointState()
-        msg.header.stamp = self._stamp()
-        msg.name = ["x", "theta"]
+        msg = self.state_msg
+        self._stamp(msg.header.stamp)
         msg.position = [x, theta]
         msg.velocity = [x_dot, theta_dot]
         msg.effort = [self.last_force, 0.0]
         self.state_pub.publish(msg)
-        self.last_publish = self.get_clock().now()
+        self.last_publish = time.monotonic()
 
     def _kick(self) -> None:
         if self.finished:
@@ -172,8 +179,7 @@ class CartpoleSimNode(Node):
                 self.get_logger().info(f"starting: {listening} state subscribers, {commanders} commanders")
                 self._publish_state()
             return
-        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
-        if idle > self.kick_period:
+        if time.monotonic() - self.last_publish > self.kick_period:
             # a new stamp: to every listener this is a new state, answered once
             self.resends += 1
             self.get_logger().warning(f"no command for step {self.total_steps + 1}: re-sending its state")
@@ -196,9 +202,12 @@ class CartpoleSimNode(Node):
             self.state = self.env.reset()
         # reward and done before the state of the same step: whoever pairs them
         # has both in hand when the state arrives
-        self.clock_pub.publish(Clock(clock=self._stamp()))
-        self.reward_pub.publish(Float64(data=reward))
-        self.done_pub.publish(Bool(data=done))
+        self._stamp(self.clock_msg.clock)
+        self.clock_pub.publish(self.clock_msg)
+        self.reward_msg.data = float(reward)
+        self.reward_pub.publish(self.reward_msg)
+        self.done_msg.data = bool(done)
+        self.done_pub.publish(self.done_msg)
         if self.stop_after and self.total_steps >= self.stop_after:
             self.finished = True
             self.get_logger().info(f"finished {self.total_steps} steps, {self.episodes} episodes ended")

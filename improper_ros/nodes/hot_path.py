@@ -50,10 +50,11 @@ class HotPathGroup(MutuallyExclusiveCallbackGroup):
     """Entities served by a HotPathLoop once one claims the group; until then (a node spun by a
     plain rclpy executor, e.g. in someone else's script) an ordinary mutually exclusive group."""
 
-    def __init__(self) -> None:
+    def __init__(self, batch_period: float = 0.0) -> None:
         super().__init__()
         self.claimed = False
         self.on_change: Callable[[], None] | None = None  # the loop's wake-up
+        self.batch_period = batch_period
 
     def add_entity(self, entity: Any) -> None:
         super().add_entity(entity)
@@ -67,9 +68,14 @@ class HotPathGroup(MutuallyExclusiveCallbackGroup):
         return not self.claimed and super().beginning_execution(entity)
 
 
-def enable_hot_path(node: Node) -> HotPathGroup:
-    """Give `node` the group and lock node_main.run_node looks for; pass the group as callback_group."""
-    node.hot_path = HotPathGroup()
+def enable_hot_path(node: Node, batch_period: float = 0.0) -> HotPathGroup:
+    """Give `node` the group and lock node_main.run_node looks for; pass the group as callback_group.
+
+    batch_period > 0 (for a node off the lock-step path, such as the recorder): the loop serves the
+    group at most once per period and then takes every message waiting, instead of waking once per
+    message; messages wait in their subscription's queue (its QoS depth) meanwhile.
+    """
+    node.hot_path = HotPathGroup(batch_period)
     node.callback_lock = threading.Lock()
     return node.hot_path
 
@@ -87,6 +93,7 @@ class HotPathLoop:
         group.claimed = True
         self.waiter = SubscriptionWaitSet(node.context)
         self._due: dict[Timer, float] = {}  # monotonic time each of the group's timers runs next
+        self._served_at = 0.0
 
     def spin_once(self, timeout_sec: float) -> None:
         subscriptions = tuple(s for s in self.node.subscriptions if s.callback_group is self.group)
@@ -95,11 +102,17 @@ class HotPathLoop:
             # never sleep past the next timer
             next_due = min(self._due.setdefault(t, 0.0) for t in timers)
             timeout_sec = max(0.0, min(timeout_sec, next_due - time.monotonic()))
+        batch = self.group.batch_period
+        if batch:
+            time.sleep(max(0.0, min(timeout_sec, self._served_at + batch - time.monotonic())))
         for subscription in self.waiter.wait(subscriptions, self.wake, timeout_sec):
-            taken = take(subscription)
-            if taken is not None:
+            # one message per ready subscription per wait, as the executor does; a batch takes them all
+            while (taken := take(subscription)) is not None:
                 with self.lock:
                     deliver(subscription, taken)
+                if not batch:
+                    break
+        self._served_at = time.monotonic()
         for timer in timers:
             if time.monotonic() >= self._due[timer]:
                 self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9

@@ -8,7 +8,8 @@ reward (std_msgs/Float64, -sum Q) *before* the next state, and /clock.
 
 from __future__ import annotations
 
-import rclpy
+import time
+
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
@@ -17,6 +18,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
@@ -84,32 +86,37 @@ class QueueSimNode(Node):
             ),
             seed=int(p("seed")),
         )
-        self.names = [f"q{i}" for i in range(self.env.num_queues)]
         self.queues = self.env.reset()
         self.slot_ns = int(p("slot_seconds") * 1e9)
         self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
         self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
-        self.create_subscription(Int32, "command", self._on_command, RELIABLE)
+        # re-filled every slot instead of rebuilt (building one validates the list of names each time)
+        self.state_msg = JointState(name=[f"q{i}" for i in range(self.env.num_queues)])
+        self.clock_msg, self.reward_msg = Clock(), Float64()
+        # the command -> next state path is every slot's critical path: served by node_main's lean loop,
+        # and so is the watchdog, which publishes too (one thread for both)
+        hot_path = enable_hot_path(self)
+        self.create_subscription(Int32, "command", self._on_command, RELIABLE, callback_group=hot_path)
         self.started = False
         self.finished = False
         self.resends = 0
-        self.last_publish = self.get_clock().now()
-        self.create_timer(0.05, self._watchdog)
+        self.last_publish = time.monotonic()
+        self.create_timer(0.05, self._watchdog, callback_group=hot_path)
 
-    def _stamp(self):
+    def _stamp(self) -> None:
         # Slot k is stamped (k + 1) slots (a zero stamp reads as "no stamp" downstream), plus 1 ns per
         # re-send: a re-sent state is a new state to every listener, so each answers it once.
-        ns = (self.env.slot + 1) * self.slot_ns + self.resends
-        return rclpy.time.Time(nanoseconds=ns).to_msg()
+        sec, nanosec = divmod((self.env.slot + 1) * self.slot_ns + self.resends, 1_000_000_000)
+        for stamp in (self.state_msg.header.stamp, self.clock_msg.clock):
+            stamp.sec, stamp.nanosec = sec, nanosec
 
     def _publish_state(self) -> None:
-        stamp = self._stamp()
-        self.clock_pub.publish(Clock(clock=stamp))
-        msg = JointState(name=self.names, position=[float(q) for q in self.queues])
-        msg.header.stamp = stamp
-        self.state_pub.publish(msg)
-        self.last_publish = self.get_clock().now()
+        self._stamp()
+        self.clock_pub.publish(self.clock_msg)
+        self.state_msg.position = [float(q) for q in self.queues]
+        self.state_pub.publish(self.state_msg)
+        self.last_publish = time.monotonic()
 
     def _watchdog(self) -> None:
         if self.finished:
@@ -128,8 +135,7 @@ class QueueSimNode(Node):
                     throttle_duration_sec=2.0,
                 )
             return
-        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
-        if idle > self.get_parameter("resend_period").value:
+        if time.monotonic() - self.last_publish > self.get_parameter("resend_period").value:
             self.resends += 1
             self.get_logger().warn(f"no command for slot {self.env.slot}: re-sending its state")
             self._publish_state()
@@ -142,7 +148,8 @@ class QueueSimNode(Node):
         except ValueError as error:
             self.get_logger().warn(f"ignored command: {error}", throttle_duration_sec=5.0)
             return
-        self.reward_pub.publish(Float64(data=reward))
+        self.reward_msg.data = float(reward)
+        self.reward_pub.publish(self.reward_msg)
         self.resends = 0
         max_steps = self.get_parameter("max_steps").value
         if max_steps and self.env.slot >= max_steps:

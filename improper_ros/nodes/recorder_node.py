@@ -25,10 +25,17 @@ Choices made on purpose:
   publishers all offer best-effort (or all transient-local) is subscribed
   best-effort (or transient-local): a reliable subscription would get nothing
   from a best-effort publisher, and latched status would be missed.
-* Timestamps are the receive time on the node's clock (sim time when
-  ``use_sim_time`` is set), as ``ros2 bag record`` does.
 * New topics are discovered every ``discovery_period`` seconds; messages
   published before discovery are not recorded.
+* Every recorded topic is served by node_main's lean loop in batches: at
+  most every BATCH_PERIOD it takes and writes every message waiting (no
+  executor in between, no wake-up per message); discovery and flushes run
+  on the executor's thread. The recorder is off the lock-step path, so the
+  batching delays no tick.
+* Timestamps are the receive time on the node's clock, as ``ros2 bag
+  record`` does: the middleware's reception stamp of the message (system
+  time, so batching does not shift it), or the node's clock when it runs on
+  sim time (``use_sim_time``).
 * The bag is flushed every ``flush_period`` seconds (default 1 s). A SIGKILL
   loses what arrived since the last flush plus the MCAP footer/metadata.yaml,
   which the reader salvages around; SIGINT/SIGTERM close the bag cleanly.
@@ -57,9 +64,12 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 
 from improper_ros.bag.writer import BagWriter
+from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 
 RECORD_DEPTH = 1000
+# 5 ms of messages per pass: at 1,500 slots/s, 8 per slot in the queue demo, ~8 per topic, far below the depth
+BATCH_PERIOD = 0.005
 INFINITE_SEC, INFINITE_NSEC = 2147483647, 4294967295  # how rosbag2 writes an infinite duration
 
 
@@ -158,6 +168,7 @@ class RecorderNode(Node):
         self.bag = BagWriter(Path(self.get_parameter("output").value), storage=storage).open()
         self._recorded: dict[str, Any] = {}
         self._lock = threading.Lock()  # writes and flushes may come from different executors
+        self.hot_path = enable_hot_path(self, batch_period=BATCH_PERIOD)
         self.create_timer(self.get_parameter("discovery_period").value, self.discover)
         self.create_timer(self.get_parameter("flush_period").value, self.flush)
         self.discover()
@@ -188,13 +199,17 @@ class RecorderNode(Node):
                 partial(self._on_message, name),
                 subscription_qos(offered),
                 raw=True,
+                callback_group=self.hot_path,
             )
             self.get_logger().info(f"recording {name} [{msgtype}]")
 
-    def _on_message(self, topic: str, cdr_bytes: bytes) -> None:
+    def _on_message(self, topic: str, cdr_bytes: bytes, info: dict[str, Any]) -> None:
+        clock = self.get_clock()
+        # without sim time the node's clock is the system clock, which the reception stamp is on too
+        stamp = clock.now().nanoseconds if clock.ros_time_is_active else info["received_timestamp"]
         with self._lock:
             if self.bag is not None:
-                self.bag.write(topic, self.get_clock().now().nanoseconds, cdr_bytes)
+                self.bag.write(topic, stamp, cdr_bytes)
 
     def flush(self) -> None:
         """Push what was recorded so far to disk."""

@@ -17,6 +17,7 @@ from tqdm import tqdm
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
 
+MIXER_STATUS = "improper_ros: mixer"  # the name of the mixer's DiagnosticStatus (nodes/mixer_diagnostics.py)
 DEMO_TOPICS = [
     "/state", "/reward", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",
     "/controllers/serve0/command", "/controllers/serve1/command", "/diagnostics",
@@ -38,6 +39,29 @@ def new_run_dir(root: Path) -> Path:
     return run
 
 
+def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs: Path, domain_id: int,
+                      seed: int = 0, storage: str = "mcap", params_file: Path | None = None) -> NodeProcess:
+    """Recorder, serve0, serve1 and the mixer, then queue_sim (returned) once they are up; each
+    started process is appended to `processes` at once, so the caller can stop them on any failure."""
+    params = ["--params-file", str(params_file or package_config("queue_demo.yaml"))]
+    processes.append(NodeProcess("recorder_node", [
+        "-p", f"topics:=[{', '.join(DEMO_TOPICS)}]", "-p", f"output:={bag}",
+        "-p", f"storage:={storage}"], domain_id, logs / "recorder.log", "recorder"))
+    for name in ("serve0", "serve1"):
+        processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
+                                     domain_id, logs / f"{name}.log", name))
+    processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}"], domain_id,
+                                 logs / "mixer.log", "mixer"))
+    time.sleep(2.0)  # let the recorder discover every topic before the first state
+    # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
+    # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
+    sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
+                                         "-p", "min_subscribers:=4"],
+                      domain_id, logs / "queue_sim.log", "queue_sim")
+    processes.append(sim)
+    return sim
+
+
 def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storage: str = "mcap",
                    timeout: float | None = None) -> dict[str, Any]:
     """Run the graph for `steps` slots; returns the report's summary."""
@@ -49,25 +73,10 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     run = new_run_dir(root)
     logs = run / "logs"
     logs.mkdir()
-    params = ["--params-file", str(package_config("queue_demo.yaml"))]
     processes: list[NodeProcess] = []
     counter = TickCounter(domain_id)
     try:
-        processes.append(NodeProcess("recorder_node", [
-            "-p", f"topics:=[{', '.join(DEMO_TOPICS)}]", "-p", f"output:={run / 'bag'}",
-            "-p", f"storage:={storage}"], domain_id, logs / "recorder.log", "recorder"))
-        for name in ("serve0", "serve1"):
-            processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
-                                         domain_id, logs / f"{name}.log", name))
-        processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}"], domain_id,
-                                     logs / "mixer.log", "mixer"))
-        time.sleep(2.0)  # let the recorder discover every topic before the first state
-        # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
-        # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
-        sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
-                                             "-p", "min_subscribers:=4"],
-                          domain_id, logs / "queue_sim.log", "queue_sim")
-        processes.append(sim)
+        sim = start_queue_graph(processes, steps, run / "bag", logs, domain_id, seed, storage)
         started = time.monotonic()
         with tqdm(total=steps, desc="queue demo", unit="step", mininterval=1.0) as bar:
             while sim.alive():
@@ -88,13 +97,17 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
 
 
 class TickCounter:
-    """Counts mixer/selected messages on the demo's domain, for the progress bar."""
+    """The mixer's tick count from its 1 Hz /diagnostics, for the progress bar.
+
+    Not from mixer/selected: one message per slot through an executor in this
+    process took CPU from the graph it reports on (2 cores for five nodes).
+    """
 
     def __init__(self, domain_id: int) -> None:
         import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
-        from std_msgs.msg import Int32
 
         self.count = 0
         self._context = rclpy.Context()
@@ -102,14 +115,18 @@ class TickCounter:
         # stops every node it started (rclpy's handler would only shut this context down)
         rclpy.init(context=self._context, domain_id=domain_id, signal_handler_options=SignalHandlerOptions.NO)
         self._node = rclpy.create_node("demo_progress", context=self._context)
-        self._node.create_subscription(Int32, "/mixer/selected", self._on_selected, 100)
+        self._node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self._executor = SingleThreadedExecutor(context=self._context)
         self._executor.add_node(self._node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
 
-    def _on_selected(self, msg: Any) -> None:
-        self.count += 1
+    def _on_diagnostics(self, msg: Any) -> None:
+        for status in msg.status:
+            if status.name == MIXER_STATUS:
+                ticks = next((v.value for v in status.values if v.key == "ticks"), None)
+                if ticks is not None and ticks.isdigit():
+                    self.count = max(self.count, int(ticks))
 
     def _spin(self) -> None:
         import contextlib

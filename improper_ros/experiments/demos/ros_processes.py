@@ -47,10 +47,12 @@ class NodeProcess:
     """One node: python -m improper_ros.nodes.<module> --ros-args ..."""
 
     def __init__(self, module: str, ros_args: Sequence[str], domain_id: int, log: Path | None = None,
-                 name: str | None = None) -> None:
+                 name: str | None = None, launcher: Sequence[str] = ()) -> None:
+        """`launcher` goes before the command, e.g. ["ip", "netns", "exec", ns] (it must exec the
+        command, so that the signals sent to this process reach the node)."""
         self.name = name or module
         self.log_path = log
-        args = [sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *ros_args]
+        args = [*launcher, sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *ros_args]
         out = open(log, "w") if log is not None else subprocess.DEVNULL  # noqa: SIM115 - closed in stop()
         self._out = out
         self.process = subprocess.Popen(args, env=ros_environment(domain_id), stdout=out, stderr=subprocess.STDOUT)

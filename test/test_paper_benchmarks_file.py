@@ -51,3 +51,38 @@ def test_soak_json_becomes_a_table_with_verdicts(tmp_path: Path) -> None:
     assert "| missed ticks | 1200 (0.200 %) | < 0.1 % (NOT met) |" in text
     assert "| mixer RSS growth | +0.50 MB (74.0 -> 74.5 MB) | < 10 MB (met) |" in text
     assert "Soak" in write_benchmarks(tmp_path / "C.md", None, None, tmp_path / "missing.py")  # section kept
+
+
+def test_per_m_table_and_targets_of_the_latency_json(tmp_path: Path) -> None:
+    row = {"p50_us": 400.0, "p99_us": 800.0, "max_us": 2000.0, "max_loop_hz": 3000.0, "states": 10, "missed": 0,
+           "cpu_us_per_tick": 120.0}
+    latency = {"relay_m2": row, "mixer_m2": {**row, "p50_us": 480.0, "cpu_us_per_tick": 150.0},
+               "per_m": [{"M": 2, "cpu_us_per_tick": 150.0, "p50_us": 480.0, "p99_us": 800.0, "max_loop_hz": 3000.0,
+                          "relay": "relay_m2", "p50_us_ratio": 1.2, "p99_us_ratio": 1.0, "max_loop_hz_ratio": 1.0},
+                         {"M": 4, "cpu_us_per_tick": 190.0, "p50_us": 600.0, "p99_us": 900.0, "max_loop_hz": 2000.0}],
+               "targets": {"mixer_m2/relay_m2": {"p50_us": {"ratio": 1.2, "limit": 1.1, "met": False},
+                                                 "max_loop_hz": {"ratio": 1.0, "limit": 0.9, "met": True}}}}
+    path = tmp_path / "latency.json"
+    path.write_text(json.dumps(latency))
+    text = write_benchmarks(tmp_path / "B.md", None, path, tmp_path / "missing.py")
+    assert "| mixer_m2 | 480 | 800 | 2000 | 3000 | 150 | 10 | 0 |" in text
+    assert "| 2 | 150 | 480 | 800 | 3000 | relay_m2 | 1.20 | 1.00 | 1.00 |" in text
+    assert "| 4 | 190 | 600 | 900 | 2000 | – | – | – | – |" in text
+    assert "| mixer_m2/relay_m2 p50_us | 1.20x | <= 1.1x | NOT met |" in text
+    assert "| mixer_m2/relay_m2 max_loop_hz | 1.00x | >= 0.9x | met |" in text
+
+
+def test_demo_throughput_json_becomes_a_before_after_table(tmp_path: Path) -> None:
+    def variant(rate: float, mixer: float) -> dict:
+        cpu = {"recorder": 200.0, "mixer": mixer}
+        return {"slots_per_second": rate, "cpu_us_per_slot": cpu, "cpu_us_per_slot_total": sum(cpu.values()),
+                "machine_busy_us_per_slot": 500.0, "recorder_complete": True}
+
+    throughput = {"before": variant(500.0, 700.0), "after": variant(800.0, 650.0), "speedup": 1.6,
+                  "settings": {"slots": 10000}}
+    path = tmp_path / "throughput.json"
+    path.write_text(json.dumps(throughput))
+    text = write_benchmarks(tmp_path / "B.md", None, None, tmp_path / "missing.py", None, path)
+    assert "| slots/s | 500 | 800 |" in text
+    assert "| CPU us/slot: mixer | 700 | 650 |" in text and "| CPU us/slot: all five | 900 | 850 |" in text
+    assert "after/before: 1.60x slots/s (target >= 3x: NOT met)." in text

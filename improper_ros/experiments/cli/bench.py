@@ -22,6 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--ticks-script", type=Path, default=Path("bench/core_ticks_per_second.py"))
     parser.add_argument("--soak-json", type=Path, default=Path("build/soak.json"),
                         help="bench/soak.py output (make soak), included when the file exists")
+    parser.add_argument("--throughput-json", type=Path, default=Path("build/demo_throughput.json"),
+                        help="bench/demo_throughput.py output, included when the file exists")
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
@@ -39,6 +41,6 @@ def run(args: argparse.Namespace) -> int:
     if not (args.reuse and summary.is_file()):
         run_paper(args.paper_dir, "quick")
     latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
-    write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json)
+    write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.throughput_json)
     print(f"wrote {args.out}")
     return 0

@@ -35,7 +35,6 @@ from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
 REPO_ROOT = Path(__file__).resolve().parents[3]
 BASELINE_REF = "b835100"  # main before issue 12 (lean simulators and recorder)
 DOMAIN_BASE = 226  # 226-227: one domain per variant
-TICKS_PER_SECOND = os.sysconf("SC_CLK_TCK")
 LOG_FORMAT = "[{severity}] [{time}] [{name}]: {message}"  # the stamps parsed below
 STAMP = r"\[(\d+\.\d+)\] \[queue_sim\]: "
 PER_SLOT_TOPICS = [t for t in DEMO_TOPICS if t != "/diagnostics"]  # one message per slot each
@@ -52,20 +51,11 @@ def baseline_tree(ref: str, into: Path) -> Path:
     return into
 
 
-def cpu_seconds(pid: int) -> float | None:
-    """User + system CPU of a live process (all its threads), None once it is gone."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return None
-    return (int(fields[11]) + int(fields[12])) / TICKS_PER_SECOND  # utime, stime
-
-
 def machine_busy_seconds() -> float:
     """CPU seconds every core of the machine spent not idle (other users' load included)."""
     values = [int(v) for v in Path("/proc/stat").read_text().splitlines()[0].split()[1:]]
     idle = values[3] + values[4]  # idle, iowait
-    return (sum(values[:8]) - idle) / TICKS_PER_SECOND
+    return (sum(values[:8]) - idle) / os.sysconf("SC_CLK_TCK")
 
 
 def _stamp(log: Path, event: str) -> float | None:
@@ -91,15 +81,15 @@ def run_round(tree: Path, slots: int, domain_id: int, work: Path, timeout: float
             if not sim.alive() or time.monotonic() > deadline:
                 raise RuntimeError(f"queue_sim did not start; see {sim.log_path}")
             time.sleep(0.01)
-        start = {p.name: cpu_seconds(p.process.pid) or 0.0 for p in processes}
+        start = {p.name: p.cpu_seconds() or 0.0 for p in processes}
         busy_start = machine_busy_seconds()
         sim_cpu = start["queue_sim"]
         while sim.alive():  # the simulator exits after its last slot: keep its last reading
-            sim_cpu = cpu_seconds(sim.process.pid) or sim_cpu
+            sim_cpu = sim.cpu_seconds() or sim_cpu
             if time.monotonic() > deadline:
                 raise RuntimeError(f"queue_sim did not finish {slots} slots in {timeout:.0f} s")
             time.sleep(0.02)
-        end = {p.name: cpu_seconds(p.process.pid) for p in processes if p is not sim}
+        end = {p.name: p.cpu_seconds() for p in processes if p is not sim}
         busy = machine_busy_seconds() - busy_start
         if sim.process.returncode != 0:
             raise RuntimeError(f"queue_sim exited with {sim.process.returncode}; see {sim.log_path}")

@@ -1,7 +1,9 @@
-"""State -> command latency and lock-step loop rate: bare relay vs the mixer with M=2 and M=8.
+"""State -> command latency and lock-step loop rate: bare relays vs the mixer with M = 1, 2, 4, 8, 16.
 
-A fourth graph, relay_m2, relays one of two answering controllers: the same
-process load as mixer_m2 (see CONFIGS).
+relay_mM relays one of M answering controllers: the same process load as
+mixer_mM, so mixer_mM/relay_mM is the mixer's own cost (see CONFIGS). The
+per-M table adds the mixer's own CPU per tick (from /proc, over the paced
+phase); TARGETS are checked in the same run.
 
 Each graph runs as real processes on its own ROS domain: M queue controllers
 (serve:0, one Int32 answer per state) and either `relay_node` (forwards
@@ -212,15 +214,18 @@ def summarise(latencies: list[float], missed: int, sent: int, loop_hz: float) ->
     }
 
 
-# relay_m2 relays controller 0 while a second controller answers every state too: the mixer_m2
-# graph's process load, so mixer_m2/relay_m2 is the mixer's own cost. The issue's targets are
-# against `relay` (one controller), which also saves the second controller's CPU on 2 cores.
-CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8), ("relay_m2", "relay", 2))
-RATIOS = (("mixer_m2", "relay"), ("mixer_m8", "relay"), ("mixer_m2", "relay_m2"))
-TARGETS = {"p50_us": 1.15, "p99_us": 1.3}  # mixer/relay ceilings; loop rate floor below
-LOOP_TARGET = 0.85
+# relay_mM relays controller 0 while M - 1 more controllers answer every state too: the mixer_mM
+# graph's process load, so mixer_mM/relay_mM is the mixer's own cost. `relay` (one controller) is
+# the least a multiplexer in rclpy can do.
+PER_M = (1, 2, 4, 8, 16)
+CONFIGS = (("relay", "relay", 1), ("relay_m2", "relay", 2), ("relay_m8", "relay", 8),
+           *((f"mixer_m{m}", "mixer", m) for m in PER_M))
+# ceilings on p50/p99 and a floor on the loop rate ("max_loop_hz"), per ratio (issue 12)
+SAME_LOAD = {"p50_us": 1.10, "p99_us": 1.2, "max_loop_hz": 0.9}
+TARGETS = {"mixer_m2/relay_m2": SAME_LOAD, "mixer_m8/relay_m8": SAME_LOAD, "mixer_m8/relay": {"p50_us": 2.0}}
+RATIOS = (("mixer_m2", "relay_m2"), ("mixer_m8", "relay_m8"), ("mixer_m8", "relay"), ("mixer_m2", "relay"))
 ROUNDS = 10  # turns per graph, for the paced and for the flat-out phase
-RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz")
+RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz", "cpu_us_per_tick")
 
 
 def run_latency(
@@ -235,18 +240,21 @@ def run_latency(
     """
     log_dir.mkdir(parents=True, exist_ok=True)
     samples: dict[str, dict[str, Any]] = {
-        label: {"latencies": [], "missed": 0, "sent": 0, "loop_hz": []} for label, _, _ in CONFIGS
+        label: {"latencies": [], "missed": 0, "sent": 0, "loop_hz": [], "cpu": 0.0} for label, _, _ in CONFIGS
     }
     with ExitStack() as graphs:
-        drivers = {}
+        drivers, targets = {}, {}
         for i, (label, kind, m) in enumerate(CONFIGS):
             (log_dir / label).mkdir(exist_ok=True)
-            _, drivers[label] = graphs.enter_context(running(kind, m, DOMAIN_BASE + i, log_dir / label))
+            graph, drivers[label] = graphs.enter_context(running(kind, m, DOMAIN_BASE + i, log_dir / label))
+            targets[label] = graph.target
             paced(drivers[label], rate, min(1.0, seconds))  # warm-up: caches, DDS buffers, first batches
         for _ in range(rounds):
             for label, driver in drivers.items():
+                cpu_before = targets[label].cpu_seconds()
                 latencies, missed, sent = paced(driver, rate, seconds / rounds)
                 got = samples[label]
+                got["cpu"] += targets[label].cpu_seconds() - cpu_before
                 got["latencies"] += latencies
                 got["missed"] += missed
                 got["sent"] += sent
@@ -255,33 +263,64 @@ def run_latency(
                 samples[label]["loop_hz"].append(flat_out(driver, loop_seconds / rounds))
     # turns of equal length: the mean of their rates is the rate over all of them
     results: dict[str, dict] = {
-        label: summarise(got["latencies"], got["missed"], got["sent"], float(np.mean(got["loop_hz"])))
+        label: {**summarise(got["latencies"], got["missed"], got["sent"], float(np.mean(got["loop_hz"]))),
+                # the mixer's (or the relay's) own CPU: per state sent in the paced phase
+                "cpu_us_per_tick": got["cpu"] / max(got["sent"], 1) * 1e6}
         for label, got in samples.items()
     }
     results["ratios"] = {
         f"{a}/{b}": {key: results[a][key] / results[b][key] for key in RATIO_KEYS} for a, b in RATIOS
     }
+    results["per_m"] = per_m_table(results)
+    results["targets"] = target_verdicts(results["ratios"])
     results["settings"] = {"rate_hz": rate, "seconds": seconds, "loop_seconds": loop_seconds, "rounds": rounds,
                            "cpus": os.cpu_count()}
     return results
 
 
+def per_m_table(results: dict) -> list[dict[str, float]]:
+    """One row per M: the mixer's own CPU per tick, p50/p99 latency, loop rate, and vs relay_mM where measured."""
+    rows = []
+    for m in PER_M:
+        mixer = results[f"mixer_m{m}"]
+        row = {"M": m, **{k: mixer[k] for k in ("cpu_us_per_tick", "p50_us", "p99_us", "max_loop_hz")}}
+        relay = results.get("relay" if m == 1 else f"relay_m{m}")
+        if relay is not None:
+            row["relay"] = "relay" if m == 1 else f"relay_m{m}"
+            row.update({f"{k}_ratio": mixer[k] / relay[k] for k in ("p50_us", "p99_us", "max_loop_hz")})
+        rows.append(row)
+    return rows
+
+
+def target_verdicts(ratios: dict) -> dict[str, dict[str, dict]]:
+    """Each target of TARGETS against its measured ratio: a ceiling, or for the loop rate a floor."""
+    return {
+        name: {key: {"ratio": ratios[name][key], "limit": limit,
+                     "met": bool(ratios[name][key] >= limit if key == "max_loop_hz" else ratios[name][key] <= limit)}
+               for key, limit in limits.items()}
+        for name, limits in TARGETS.items()
+    }
+
+
 def print_table(results: dict) -> None:
-    print(f"{'graph':10} {'p50 us':>9} {'p99 us':>9} {'max us':>9} {'loop Hz':>9} {'missed':>8}")
+    print(f"{'graph':10} {'p50 us':>9} {'p99 us':>9} {'max us':>9} {'loop Hz':>9} {'cpu/tick':>9} {'missed':>8}")
     for label, _, _ in CONFIGS:
         r = results[label]
         print(
             f"{label:10} {r['p50_us']:9.0f} {r['p99_us']:9.0f} {r['max_us']:9.0f} {r['max_loop_hz']:9.0f} "
-            f"{r['missed']:>4}/{r['states']}"
+            f"{r['cpu_us_per_tick']:9.0f} {r['missed']:>4}/{r['states']}"
         )
-    for name, ratio in results["ratios"].items():
-        verdicts = [
-            f"{k} {ratio[k]:.2f}x ({'met' if ratio[k] <= limit else 'NOT met'} <= {limit})"
-            for k, limit in TARGETS.items()
-        ]
-        loop = ratio["max_loop_hz"]
-        verdicts.append(f"loop {loop:.2f}x ({'met' if loop >= LOOP_TARGET else 'NOT met'} >= {LOOP_TARGET})")
-        print(f"{name}: " + ", ".join(verdicts))
+    print(f"\n{'M':>3} {'mixer cpu/tick us':>18} {'p50 us':>8} {'p99 us':>8} {'loop Hz':>8}  vs relay (p50, p99, loop)")
+    for row in results["per_m"]:
+        versus = (f"  {row['relay']}: {row['p50_us_ratio']:.2f}x, {row['p99_us_ratio']:.2f}x, "
+                  f"{row['max_loop_hz_ratio']:.2f}x" if "relay" in row else "")
+        print(f"{row['M']:>3} {row['cpu_us_per_tick']:18.0f} {row['p50_us']:8.0f} {row['p99_us']:8.0f} "
+              f"{row['max_loop_hz']:8.0f}{versus}")
+    print()
+    for name, verdicts in results["targets"].items():
+        print(f"{name}: " + ", ".join(
+            f"{key} {v['ratio']:.2f}x ({'met' if v['met'] else 'NOT met'} {'>=' if key == 'max_loop_hz' else '<='} "
+            f"{v['limit']})" for key, v in verdicts.items()))
 
 
 def add_latency_parser(bench_subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:

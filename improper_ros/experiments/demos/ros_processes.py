@@ -60,6 +60,14 @@ class NodeProcess:
     def alive(self) -> bool:
         return self.process.poll() is None
 
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU the node has used so far (all its threads, DDS's included); None once it is gone."""
+        try:
+            fields = Path(f"/proc/{self.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            return None
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime
+
     def stop(self, timeout: float = 10.0) -> int:
         """SIGINT (a clean rclpy shutdown: checkpoints and bags are closed), then SIGKILL."""
         if self.alive():

@@ -5,7 +5,9 @@ Each number is measured by its own tool; this module only gathers them:
 - latency ratios from the JSON `improper-ros bench latency` writes (if present),
 - in-process ticks/s from bench/core_ticks_per_second.py (run here),
 - the lock-step ROS loop rate from the latency JSON's per-configuration `max_loop_hz` (if present),
-- the soak's missed ticks and RSS growth from bench/soak.py's JSON (if present).
+- the soak's missed ticks and RSS growth from bench/soak.py's JSON (if present),
+- the queue demo's slots/s and CPU per process per slot, before/after, from bench/demo_throughput.py's
+  JSON (if present).
 """
 
 from __future__ import annotations
@@ -57,16 +59,34 @@ def latency_lines(latency: dict[str, Any]) -> list[str]:
     """bench/latency.py's JSON: per-configuration p50/p99/max and flat-out loop rate, then the ratios."""
     keys = ("p50_us", "p99_us", "max_us", "max_loop_hz")
     configs = [k for k, v in latency.items() if isinstance(v, dict) and "p50_us" in v]
-    lines = ["| configuration | p50 us | p99 us | max us | lock-step loop Hz | states | missed |",
-             "|---|---|---|---|---|---|---|"]
+    lines = ["| configuration | p50 us | p99 us | max us | lock-step loop Hz | CPU us/tick | states | missed |",
+             "|---|---|---|---|---|---|---|---|"]
     for name in configs:
         row = latency[name]
+        cpu = f"{row['cpu_us_per_tick']:.0f}" if "cpu_us_per_tick" in row else ""
         lines.append(f"| {name} | " + " | ".join(f"{row[k]:.0f}" for k in keys)
-                     + f" | {row.get('states', '')} | {row.get('missed', '')} |")
+                     + f" | {cpu} | {row.get('states', '')} | {row.get('missed', '')} |")
     ratios = latency.get("ratios", {})
     if ratios:
         lines += ["", "| ratio | p50 | p99 | max | loop Hz |", "|---|---|---|---|---|"]
         lines += [f"| {name} | " + " | ".join(f"{r[k]:.2f}" for k in keys) + " |" for name, r in ratios.items()]
+    if latency.get("per_m"):
+        lines += ["", "Per M (the mixer's own CPU per tick over the paced phase; ratios against the relay of the "
+                  "same process load):", "",
+                  "| M | mixer CPU us/tick | p50 us | p99 us | loop Hz | vs | p50 | p99 | loop Hz |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for row in latency["per_m"]:
+            versus = (f"{row['relay']} | {row['p50_us_ratio']:.2f} | {row['p99_us_ratio']:.2f} | "
+                      f"{row['max_loop_hz_ratio']:.2f}" if "relay" in row else "– | – | – | –")
+            lines.append(f"| {row['M']} | {row['cpu_us_per_tick']:.0f} | {row['p50_us']:.0f} | {row['p99_us']:.0f} | "
+                         f"{row['max_loop_hz']:.0f} | {versus} |")
+    if latency.get("targets"):
+        lines += ["", "| target | measured | limit | verdict |", "|---|---|---|---|"]
+        for name, verdicts in latency["targets"].items():
+            for key, v in verdicts.items():
+                bound = ">=" if key == "max_loop_hz" else "<="
+                lines.append(f"| {name} {key} | {v['ratio']:.2f}x | {bound} {v['limit']}x | "
+                             f"{'met' if v['met'] else 'NOT met'} |")
     settings = latency.get("settings")
     if settings:
         lines += ["", "Settings: " + ", ".join(f"{k} {v}" for k, v in settings.items())]
@@ -93,8 +113,31 @@ def soak_lines(soak: dict[str, Any]) -> list[str]:
     ]
 
 
+def throughput_lines(throughput: dict[str, Any]) -> list[str]:
+    """bench/demo_throughput.py's JSON: slots/s and CPU per process per slot, before and after."""
+    labels = [k for k in ("before", "after") if k in throughput]
+    lines = ["| | " + " | ".join(labels) + " |", "|---|" + "---|" * len(labels),
+             "| slots/s | " + " | ".join(f"{throughput[k]['slots_per_second']:.0f}" for k in labels) + " |"]
+    for name in throughput[labels[-1]]["cpu_us_per_slot"]:
+        lines.append(f"| CPU us/slot: {name} | "
+                     + " | ".join(f"{throughput[k]['cpu_us_per_slot'].get(name, float('nan')):.0f}" for k in labels)
+                     + " |")
+    lines.append("| CPU us/slot: all five | "
+                 + " | ".join(f"{throughput[k]['cpu_us_per_slot_total']:.0f}" for k in labels) + " |")
+    lines.append("| machine busy us/slot (other load included) | "
+                 + " | ".join(f"{throughput[k]['machine_busy_us_per_slot']:.0f}" for k in labels) + " |")
+    lines.append("| bag complete | " + " | ".join(str(throughput[k]["recorder_complete"]) for k in labels) + " |")
+    if "speedup" in throughput:
+        verdict = "met" if throughput["speedup"] >= 3.0 else "NOT met"
+        lines += ["", f"after/before: {throughput['speedup']:.2f}x slots/s (target >= 3x: {verdict})."]
+    settings = throughput.get("settings")
+    if settings:
+        lines += ["", "Settings: " + ", ".join(f"{k} {v}" for k, v in settings.items())]
+    return lines
+
+
 def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path | None, ticks_script: Path,
-                     soak_json: Path | None = None) -> str:
+                     soak_json: Path | None = None, throughput_json: Path | None = None) -> str:
     m = machine()
     lines = ["# Benchmarks", "", "Regenerated by `make bench` (`improper-ros bench --out BENCHMARKS.md`).", "",
              f"Machine: {_machine_line(m)}", ""]
@@ -130,6 +173,11 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
     lines += ["", "## Lock-step ROS loop rate", ""]
     lines += ([f"{k}: {v:.0f} Hz (flat out, from the latency JSON)" for k, v in loops.items()] if loops
               else [NOT_MEASURED])
+    lines += ["", "## Queue demo through ROS (bench/demo_throughput.py: before = today's code path, same run)", ""]
+    if throughput_json is not None and throughput_json.is_file():
+        lines += [f"From `{throughput_json}`.", "", *throughput_lines(json.loads(throughput_json.read_text()))]
+    else:
+        lines += [NOT_MEASURED]
     lines += ["", "## Soak (`make soak`: bench/soak.py, 10 minutes)", ""]
     if soak_json is not None and soak_json.is_file():
         lines += [f"From `{soak_json}`.", "", *soak_lines(json.loads(soak_json.read_text()))]

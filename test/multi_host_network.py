@@ -33,10 +33,14 @@ def namespaces_unavailable() -> str | None:
     return None
 
 
-def ip(*args: str) -> None:
-    done = subprocess.run(["ip", *args], capture_output=True, text=True, check=False)
+def run(command: Sequence[str]) -> None:
+    done = subprocess.run(command, capture_output=True, text=True, check=False)
     if done.returncode != 0:
-        raise RuntimeError(f"ip {' '.join(args)}: {done.stderr.strip()}")
+        raise RuntimeError(f"{' '.join(command)}: {done.stderr.strip()}")
+
+
+def ip(*args: str) -> None:
+    run(["ip", *args])
 
 
 @dataclass
@@ -57,6 +61,16 @@ class Network:
 
     def set_link(self, host: str, up: bool) -> None:
         ip("-n", self.hosts[host], "link", "set", "eth0", "up" if up else "down")
+
+    def set_multicast(self, host: str, on: bool) -> None:
+        """Whether the bridge forwards multicast to and from the host's port (its `mcast_flood`).
+
+        The bridge floods all multicast (snooping is off), so with every port's flooding off no multicast
+        crosses it; unicast still does. Neither the link's multicast flag nor a missing route would stop
+        Fast DDS, which picks the outgoing interface itself (IP_MULTICAST_IF).
+        """
+        ip("-n", self.bridge_namespace, "link", "set", f"to-{host}", "type", "bridge_slave", "mcast_flood",
+           "on" if on else "off")
 
 
 @contextmanager

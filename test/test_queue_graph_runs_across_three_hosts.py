@@ -9,10 +9,15 @@ shared-memory transport would otherwise carry data between namespaces of one mac
   /diagnostics from C, and the mixer counts the states it heard from A), but nothing is forwarded.
 - With every link up: the slots finish, every command A receives is the answer of the controller the
   mixer selected (serve:i answers i), and the mixture leaves its start pi(serve0) = 0.8 for p* = 0.5.
+- With multicast blocked at the bridge, the hosts do not find each other, until a Fast DDS discovery
+  server on host C (ROS_DISCOVERY_SERVER, the README's option for such networks) joins them.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -102,7 +107,7 @@ def test_nothing_is_forwarded_while_the_controllers_host_is_unreachable(hosts, a
 
 def test_slots_finish_and_the_mixture_moves_toward_p_star_across_hosts(hosts, across_hosts: int,
                                                                        tmp_path: Path) -> None:
-    """Measured (loaded 2-core VM): 2000 slots in 3.1 s once discovered, the whole test in about 10 s.
+    """Measured (loaded 2-core VM): 3000 slots in 4.4 s once discovered, the whole test in about 10 s.
 
     The lock-step run is deterministic given its seeds and matched the single-host demo exactly:
     pi(serve0) first within 0.05 of p* at slot 500, closest 0.011; mean |pi - p*| over slots
@@ -135,3 +140,70 @@ def test_slots_finish_and_the_mixture_moves_toward_p_star_across_hosts(hosts, ac
     assert distance.min() < 0.05, f"pi(serve0) never came within 0.05 of p* (closest {distance.min():.3f})"
     second_half = distance[SLOTS // 2:].mean()
     assert second_half < 0.5 * abs(START - P_STAR), f"mean |pi - p*| over the second half: {second_half:.3f}"
+
+
+def discovery_server_command() -> list[str] | None:
+    """`fastdds discovery` as the ros-jazzy wheels install it (None if they do not)."""
+    tool = Path(sys.prefix) / "bin" / "fastdds"
+    return [str(tool), "discovery"] if tool.exists() else None
+
+
+def wait_for_slots(sim: NodeProcess, seconds: float) -> None:
+    deadline = time.monotonic() + seconds
+    while sim.alive() and time.monotonic() < deadline:
+        time.sleep(0.2)
+
+
+def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_hosts: int, tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    """Measured (loaded 2-core VM): with the server, queue_sim found its 3 listeners 0.8 s after it started
+    and ran 1000 slots in 1.4 s; without it, none in 5 s. The whole test takes about 12 s."""
+    server = discovery_server_command()
+    if server is None:
+        pytest.skip("the Fast DDS discovery server tool (fastdds) is not installed")
+    params = ["--params-file", str(package_config("queue_demo.yaml"))]
+
+    def graph(logs: Path) -> tuple[list[NodeProcess], NodeProcess]:
+        logs.mkdir()
+        processes = [NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"], across_hosts,
+                                 logs / f"{name}.log", name, hosts.launcher("b")) for name in ("serve0", "serve1")]
+        processes.append(NodeProcess("mixer_node", params, across_hosts, logs / "mixer.log", "mixer",
+                                     hosts.launcher("c")))
+        sim = NodeProcess("queue_sim_node", [*params, "-p", "max_steps:=1000"], across_hosts, logs / "queue_sim.log",
+                          "queue_sim", hosts.launcher("a"))
+        return [*processes, sim], sim
+
+    for host in hosts.hosts:
+        hosts.set_multicast(host, on=False)
+    try:
+        processes, sim = graph(tmp_path / "multicast_off")
+        try:
+            wait_for_slots(sim, 5.0)
+            assert sim.alive(), "queue_sim finished although no host could discover another"
+        finally:
+            stop_all(processes)
+        assert "starting" not in (tmp_path / "multicast_off" / "queue_sim.log").read_text()
+
+        address = f"{hosts.address['c']}:11811"
+        libs = [Path(sys.prefix) / "lib", *Path(sys.prefix).glob("lib/python3*/site-packages/ros_fastrtps.libs")]
+        tool_env = {**os.environ, "LD_LIBRARY_PATH": os.pathsep.join(map(str, libs))}
+        with open(tmp_path / "discovery_server.log", "w") as log:
+            discovery = subprocess.Popen([*hosts.launcher("c"), *server, "--server-id", "0", "-l", hosts.address["c"],
+                                          "-p", "11811"], env=tool_env, stdout=log, stderr=subprocess.STDOUT)
+        try:
+            monkeypatch.setenv("ROS_DISCOVERY_SERVER", address)
+            processes, sim = graph(tmp_path / "discovery_server")
+            try:
+                wait_for_slots(sim, 30.0)
+                assert not sim.alive(), "queue_sim did not finish its slots through the discovery server"
+            finally:
+                stop_all(processes)
+        finally:
+            discovery.terminate()
+            discovery.wait(timeout=10)
+    finally:
+        for host in hosts.hosts:
+            hosts.set_multicast(host, on=True)
+    assert sim.process.returncode == 0
+    assert "finished 1000 slots" in (tmp_path / "discovery_server" / "queue_sim.log").read_text()
+    assert "Server is running" in (tmp_path / "discovery_server.log").read_text()

@@ -1,4 +1,4 @@
-"""State -> command latency (p50/p99/max) and lock-step loop rate: bare relay vs mixer M=2, M=8.
+"""State -> command latency (p50/p99/max), loop rate and mixer CPU per tick: relays vs the mixer at M = 1..16.
 
     .venv/bin/python bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 

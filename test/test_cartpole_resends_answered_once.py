@@ -43,14 +43,27 @@ def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
     try:
         node = rclpy.create_node("listener", context=context)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        node.create_publisher(Float64, "command", qos)  # the sim starts once someone could command
         repeat_pub = node.create_publisher(JointState, "state", qos)
         states: list[JointState] = []
         answers: list[float] = []
-        node.create_subscription(JointState, "state", states.append, qos)
+        # The sim starts once its state has 2 listeners and someone could command. Its first states can
+        # then be answered before the controller's publisher has matched this node's subscription (seen:
+        # the first answers lost), so a state of our own must get its answer here before the sim may start.
+        probe = JointState(name=["x", "theta"], position=[0.0, 0.0], velocity=[0.0, 0.0])
+        probe.header.stamp.nanosec = 1
+        node.create_subscription(JointState, "state", lambda m: m.header != probe.header and states.append(m), qos)
         node.create_subscription(Float64, "controllers/k/command", lambda m: answers.append(m.data), qos)
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
+        deadline = time.monotonic() + 30.0
+        while not answers and time.monotonic() < deadline:
+            repeat_pub.publish(probe)  # the same stamp: answered once
+            end = time.monotonic() + 0.2
+            while not answers and time.monotonic() < end:
+                executor.spin_once(timeout_sec=0.02)
+        assert answers, "the controller never answered within 30 s"
+        answers.clear()
+        node.create_publisher(Float64, "command", qos)  # now the sim starts
         deadline = time.monotonic() + 30.0
         while len(states) < 4 and time.monotonic() < deadline:
             assert all(p.poll() is None for p in processes), "a node process died"

@@ -35,7 +35,8 @@ P_STAR = 0.5  # best fixed mixture of serve0/serve1 at rates (0.4, 0.4)
 START = 0.8  # queue_demo.yaml's theta_init
 RECORDED = ["/state", "/command", "/mixer/selected", "/mixer/probabilities", "/controllers/serve0/command",
             "/controllers/serve1/command", "/diagnostics"]
-NEGATIVE_WINDOW = 6.0  # seconds the graph runs with host B unreachable
+NEGATIVE_WINDOW = 4.0  # seconds the graph runs, once it is up, with host B unreachable
+START_TIMEOUT = 60.0  # seconds for the processes to start and discover each other on a loaded machine
 
 
 @pytest.fixture(scope="module")
@@ -69,6 +70,13 @@ def start_graph(net, domain: int, logs: Path, sim_args: list[str]) -> tuple[list
     return [*processes, sim], sim
 
 
+def wait_for_log(log: Path, text: str, seconds: float = START_TIMEOUT) -> None:
+    deadline = time.monotonic() + seconds
+    while not (log.exists() and text in log.read_text()):
+        assert time.monotonic() < deadline, f"{log.name} did not say {text!r} within {seconds:.0f} s"
+        time.sleep(0.1)
+
+
 def recorded(bag: Path) -> dict[str, list]:
     messages: dict[str, list] = {topic: [] for topic in RECORDED}
     for message in read_messages(bag, RECORDED):
@@ -89,6 +97,7 @@ def test_nothing_is_forwarded_while_the_controllers_host_is_unreachable(hosts, a
         processes, sim = start_graph(hosts, across_hosts, tmp_path, ["-p", "min_subscribers:=2",
                                                                       "-p", "resend_period:=1.0"])
         try:
+            wait_for_log(sim.log_path, "starting")  # it heard the mixer on C and the recorder
             time.sleep(NEGATIVE_WINDOW)
             assert sim.alive(), "queue_sim stopped although it cannot have had a single command"
         finally:
@@ -116,10 +125,8 @@ def test_slots_finish_and_the_mixture_moves_toward_p_star_across_hosts(hosts, ac
     processes, sim = start_graph(hosts, across_hosts, tmp_path, ["-p", f"max_steps:={SLOTS}",
                                                                   "-p", "min_subscribers:=4"])
     try:
-        deadline = time.monotonic() + 45.0
-        while sim.alive() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert not sim.alive(), f"queue_sim did not finish {SLOTS} slots within 45 s"
+        wait_for_slots(sim, START_TIMEOUT)
+        assert not sim.alive(), f"queue_sim did not finish {SLOTS} slots within {START_TIMEOUT:.0f} s"
         assert sim.process.returncode == 0
         time.sleep(1.0)  # the last messages reach the recorder
     finally:
@@ -178,6 +185,7 @@ def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_host
     try:
         processes, sim = graph(tmp_path / "multicast_off")
         try:
+            wait_for_log(tmp_path / "multicast_off" / "mixer.log", "mixing")  # every node is up by now
             wait_for_slots(sim, 5.0)
             assert sim.alive(), "queue_sim finished although no host could discover another"
         finally:
@@ -194,7 +202,7 @@ def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_host
             monkeypatch.setenv("ROS_DISCOVERY_SERVER", address)
             processes, sim = graph(tmp_path / "discovery_server")
             try:
-                wait_for_slots(sim, 30.0)
+                wait_for_slots(sim, START_TIMEOUT)
                 assert not sim.alive(), "queue_sim did not finish its slots through the discovery server"
             finally:
                 stop_all(processes)

@@ -121,6 +121,9 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     _assert_consecutive([m.message.data for m in messages if m.topic == "/counter"])
     states = [m.message for m in messages if m.topic == "/state"]
     assert states and list(states[0].name) == ["q0", "q1"]
+    # written in batches, but across topics in the order received: the bag's time never runs backwards
+    stamps = [m.timestamp_ns for m in messages]
+    assert stamps == sorted(stamps)
     assert (tmp_path / "closed" / "metadata.yaml").read_text().count("reliability: reliable") == 2
 
     # a burst of SIGINTs: the same complete bag (read_messages raises on a missing footer)

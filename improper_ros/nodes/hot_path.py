@@ -43,7 +43,7 @@ from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
 from rclpy.timer import Timer
 
-from improper_ros.nodes.rclpy_private import SubscriptionWaitSet, deliver, take
+from improper_ros.nodes.rclpy_private import SubscriptionWaitSet, deliver, reception_ns, take
 
 
 class HotPathGroup(MutuallyExclusiveCallbackGroup):
@@ -105,19 +105,33 @@ class HotPathLoop:
         batch = self.group.batch_period
         if batch:
             time.sleep(max(0.0, min(timeout_sec, self._served_at + batch - time.monotonic())))
-        for subscription in self.waiter.wait(subscriptions, self.wake, timeout_sec):
-            # one message per ready subscription per wait, as the executor does; a batch takes them all
-            while (taken := take(subscription)) is not None:
-                with self.lock:
-                    deliver(subscription, taken)
-                if not batch:
-                    break
+        ready = self.waiter.wait(subscriptions, self.wake, timeout_sec)
+        if batch:
+            self._deliver_batch(ready)
+        else:
+            for subscription in ready:  # one message per ready subscription per wait, as the executor does
+                taken = take(subscription)
+                if taken is not None:
+                    with self.lock:
+                        deliver(subscription, taken)
         self._served_at = time.monotonic()
         for timer in timers:
             if time.monotonic() >= self._due[timer]:
                 self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9
                 with self.lock:
                     timer.callback()
+
+    def _deliver_batch(self, ready: list) -> None:
+        """Every message waiting in the ready subscriptions, across them in the order they were received
+        (a recorder then writes its bag in time order, as it would message by message)."""
+        batch = []
+        for i, subscription in enumerate(ready):
+            while (taken := take(subscription)) is not None:
+                batch.append((reception_ns(taken), i, subscription, taken))
+        batch.sort(key=lambda item: item[:2])  # stable: one subscription's messages keep their order
+        for _, _, subscription, taken in batch:
+            with self.lock:
+                deliver(subscription, taken)
 
     def destroy(self) -> None:
         self.group.on_change = None

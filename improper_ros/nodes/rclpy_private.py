@@ -129,6 +129,11 @@ def take(subscription: Subscription) -> tuple | None:
         return None  # destroyed since the wait
 
 
+def reception_ns(taken: tuple) -> int:
+    """When the middleware received what take() returned (system clock, ns)."""
+    return taken[1]["received_timestamp"]
+
+
 def deliver(subscription: Subscription, taken: tuple) -> None:
     """Run the subscription's callback on what take() returned, with or without the message info."""
     if subscription._callback_type is Subscription.CallbackType.MessageOnly:

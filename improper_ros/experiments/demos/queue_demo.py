@@ -7,6 +7,7 @@ backlog.png and logs/; runs/latest points at the newest run.
 
 from __future__ import annotations
 
+import contextlib
 import threading
 import time
 from datetime import datetime
@@ -124,13 +125,11 @@ class TickCounter:
     def _on_diagnostics(self, msg: Any) -> None:
         for status in msg.status:
             if status.name == MIXER_STATUS:
-                ticks = next((v.value for v in status.values if v.key == "ticks"), None)
-                if ticks is not None and ticks.isdigit():
-                    self.count = max(self.count, int(ticks))
+                ticks = next((v.value for v in status.values if v.key == "ticks"), "")
+                with contextlib.suppress(ValueError):  # "123" or, once learning, "123.0"
+                    self.count = max(self.count, int(float(ticks)))
 
     def _spin(self) -> None:
-        import contextlib
-
         with contextlib.suppress(Exception):
             self._executor.spin()
 

@@ -15,7 +15,9 @@ shared-memory transport would otherwise carry data between namespaces of one mac
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -155,6 +157,17 @@ def discovery_server_command() -> list[str] | None:
     return [str(tool), "discovery"] if tool.exists() else None
 
 
+def stop_session(process: subprocess.Popen) -> None:
+    """SIGTERM to the process's whole session (it leads it), SIGKILL to whatever is left after 5 s."""
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGTERM)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        process.wait(timeout=5)
+    with contextlib.suppress(ProcessLookupError):
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+
+
 def wait_for_slots(sim: NodeProcess, seconds: float) -> None:
     deadline = time.monotonic() + seconds
     while sim.alive() and time.monotonic() < deadline:
@@ -196,8 +209,10 @@ def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_host
         libs = [Path(sys.prefix) / "lib", *Path(sys.prefix).glob("lib/python3*/site-packages/ros_fastrtps.libs")]
         tool_env = {**os.environ, "LD_LIBRARY_PATH": os.pathsep.join(map(str, libs))}
         with open(tmp_path / "discovery_server.log", "w") as log:
+            # a session of its own: `fastdds` runs the server as a grandchild, which must be stopped too
             discovery = subprocess.Popen([*hosts.launcher("c"), *server, "--server-id", "0", "-l", hosts.address["c"],
-                                          "-p", "11811"], env=tool_env, stdout=log, stderr=subprocess.STDOUT)
+                                          "-p", "11811"], env=tool_env, stdout=log, stderr=subprocess.STDOUT,
+                                         start_new_session=True)
         try:
             monkeypatch.setenv("ROS_DISCOVERY_SERVER", address)
             processes, sim = graph(tmp_path / "discovery_server")
@@ -207,8 +222,7 @@ def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_host
             finally:
                 stop_all(processes)
         finally:
-            discovery.terminate()
-            discovery.wait(timeout=10)
+            stop_session(discovery)
     finally:
         for host in hosts.hosts:
             hosts.set_multicast(host, on=True)

@@ -24,6 +24,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="bench/soak.py output (make soak), included when the file exists")
     parser.add_argument("--ablation-json", type=Path, default=Path("build/ablation.json"),
                         help="bench/acil_ablation.py output (make bench runs it), included when the file exists")
+    parser.add_argument("--throughput-json", type=Path, default=Path("build/demo_throughput.json"),
+                        help="bench/demo_throughput.py output, included when the file exists")
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
@@ -41,6 +43,7 @@ def run(args: argparse.Namespace) -> int:
     if not (args.reuse and summary.is_file()):
         run_paper(args.paper_dir, "quick")
     latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
-    write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json)
+    write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json,
+                     args.throughput_json)
     print(f"wrote {args.out}")
     return 0

@@ -47,16 +47,26 @@ class NodeProcess:
     """One node: python -m improper_ros.nodes.<module> --ros-args ..."""
 
     def __init__(self, module: str, ros_args: Sequence[str], domain_id: int, log: Path | None = None,
-                 name: str | None = None) -> None:
+                 name: str | None = None, launcher: Sequence[str] = ()) -> None:
+        """`launcher` goes before the command, e.g. ["ip", "netns", "exec", ns] (it must exec the
+        command, so that the signals sent to this process reach the node)."""
         self.name = name or module
         self.log_path = log
-        args = [sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *ros_args]
+        args = [*launcher, sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *ros_args]
         out = open(log, "w") if log is not None else subprocess.DEVNULL  # noqa: SIM115 - closed in stop()
         self._out = out
         self.process = subprocess.Popen(args, env=ros_environment(domain_id), stdout=out, stderr=subprocess.STDOUT)
 
     def alive(self) -> bool:
         return self.process.poll() is None
+
+    def cpu_seconds(self) -> float | None:
+        """User + system CPU the node has used so far (all its threads, DDS's included); None once it is gone."""
+        try:
+            fields = Path(f"/proc/{self.process.pid}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            return None
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")  # utime, stime
 
     def stop(self, timeout: float = 10.0) -> int:
         """SIGINT (a clean rclpy shutdown: checkpoints and bags are closed), then SIGKILL."""

@@ -25,6 +25,8 @@ Safety rules, per DESIGN.md:
   the safe reading of a dead-man switch that has not checked in. With lock_timeout = 0 locks
   never time out and a lock never heard is released. While any lock is
   engaged only the fallback is forwarded (or nothing) and nothing is learned.
+  A suspended mixer (`suspended`: a managed node that is not active) acts as
+  if a lock were engaged; "silent" forwards not even the fallback.
 - Learning happens only from ticks whose command was sampled from pi; a
   fallback or locked tick still consumes its reward (pairing.py), so pairing
   stays in step.
@@ -153,6 +155,7 @@ class MixerCore:
         self.lockstep = lockstep
         self.locks = LockSet(locks, lock_timeout)
         self._locked = False  # as of the latest tick
+        self.suspended: str | None = None  # None: running; "fallback" or "silent" (see the module docstring)
         self._last_arrival: float | None = None
         self._previous_arrival: float | None = None
         self.tick = -1
@@ -198,7 +201,7 @@ class MixerCore:
         return mask
 
     def locked(self, now: float) -> bool:
-        return self.locks.any_engaged(now)
+        return self.suspended is not None or self.locks.any_engaged(now)
 
     # --- inputs -------------------------------------------------------------
     def on_command(self, name: str, command: Any, now: float) -> Decision | None:
@@ -350,7 +353,7 @@ class MixerCore:
         return mask
 
     def _fall_back(self, now: float) -> Decision | None:
-        if self.fallback_controller:
+        if self.fallback_controller and self.suspended != "silent":
             index = self.controllers.index(self.fallback_controller)
             latest = self.buffers[index].latest()
             if latest is not None and self.is_fresh(index, now):

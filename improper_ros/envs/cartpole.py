@@ -21,41 +21,16 @@ random impulse on the cart and on the pole.
 from __future__ import annotations
 
 import math
-import sys
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import pybullet
 
+from improper_ros.envs.cartpole_urdf import URDF_FILES, find_urdf  # noqa: F401 - re-exported
 from improper_ros.policies.lqr import CartpoleModel, default_cost
 
 SLIDER_JOINT = 0
 POLE_JOINT = 1
-URDF_FILES = {"gym": "cartpole.urdf", "paper": "cartpole_long.urdf"}
-
-
-def find_urdf(name: str) -> Path:
-    """Path of a bundled URDF ('gym', 'paper' or a file name) or of a given file path.
-
-    Looks in the source tree first (running from a checkout), then in the
-    installed share directory (colcon or pip install).
-    """
-    candidate = Path(URDF_FILES.get(name, name))
-    if candidate.is_file():
-        return candidate
-    search = [Path(__file__).resolve().parents[2] / "urdf"]
-    try:
-        from ament_index_python.packages import get_package_share_directory
-
-        search.append(Path(get_package_share_directory("improper_ros")) / "urdf")
-    except Exception:  # noqa: BLE001 - no ament index outside a ROS install
-        pass
-    search.append(Path(sys.prefix) / "share" / "improper_ros" / "urdf")
-    for folder in search:
-        if (folder / candidate.name).is_file():
-            return folder / candidate.name
-    raise FileNotFoundError(f"cartpole URDF {name!r} not found in {[str(s) for s in search]}")
 
 
 @dataclass(frozen=True)

@@ -39,7 +39,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 from std_srvs.srv import Trigger
 
-from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.envs.cartpole_urdf import URDF_FILES, find_urdf
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 
@@ -51,10 +52,21 @@ def _float_range(low: float, high: float) -> list[FloatingPointRange]:
     return [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
 
 
-class CartpoleSimNode(Node):
+def _urdf_problem(value: str) -> str | None:
+    try:
+        find_urdf(value)
+    except FileNotFoundError:
+        return "no bundled URDF of that name and no such file"
+    return None
+
+
+class CartpoleSimNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("cartpole_sim")
-        self._declare("urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path")
+        self._declare(
+            "urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path",
+            check=_urdf_problem, constraints=f"{', '.join(URDF_FILES)} or the path of an existing URDF file",
+        )
         self._declare("dt", 0.02, "seconds of simulated time per command", _float_range(1e-4, 1.0))
         self._declare(
             "substeps", 5, "physics steps per dt", integer_range=[IntegerRange(from_value=1, to_value=100, step=1)]
@@ -97,6 +109,9 @@ class CartpoleSimNode(Node):
         )
         self._declare("exit_when_done", True, "exit the process once stop_after steps are done")
 
+        # imported once the parameters passed: pybullet prints its build banner on import
+        from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+
         p = self._value
         force_limit = p("force_limit")
         config = CartpoleConfig(
@@ -114,8 +129,8 @@ class CartpoleSimNode(Node):
             gui=p("gui"),
         )
         q_diag = np.asarray(p("q_diag"), dtype=float)
-        if q_diag.shape != (4,):
-            raise ValueError(f"q_diag needs 4 entries, got {q_diag.tolist()}")
+        if q_diag.shape != (4,) or np.any(q_diag < 0.0):
+            raise self.parameter_error("q_diag", "", "4 non-negative numbers")
         self.env = CartpoleEnv(config, q=np.diag(q_diag), r=p("r"), seed=p("seed"))
         self.total_steps = 0
         self.episodes = 0

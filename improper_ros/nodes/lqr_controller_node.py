@@ -29,6 +29,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64
 
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
@@ -62,7 +63,7 @@ def _positive(high: float) -> list[FloatingPointRange]:
     return [FloatingPointRange(from_value=0.0, to_value=high, step=0.0)]
 
 
-class LqrControllerNode(Node):
+class LqrControllerNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("lqr_controller")
         declare = self._declare
@@ -86,7 +87,10 @@ class LqrControllerNode(Node):
         declare("seed", 0, "seed of Delta", integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)])
         declare("force_limit", 0.0, "clip |u| to this (N); 0 means no limit", _positive(1e6))
 
-        self.controller = self._design({})
+        try:
+            self.controller = self._design({})
+        except np.linalg.LinAlgError as error:
+            raise ValueError(f"{self.get_name()}: no LQR gain for these model and cost parameters ({error})") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
         name = self.get_parameter("controller_name").value
         self.command_pub = self.create_publisher(Float64, f"controllers/{name}/command", RELIABLE)

@@ -4,10 +4,19 @@ Counter keys are cumulative numbers, so the evaluation report can take the
 largest value of every key mentioning "stale" or "rejected" as the run total:
 `stale_forwarded` (must stay 0), `stale_<name>` (ticks that controller was
 excluded as stale), `rejected_state|reward|command`.
+
+Freshness shown next to the ages it is judged by. In timer mode a controller
+is fresh while its age is within its timeout. In lock-step the mixer's own
+rule applies while states arrive (controllers answer each state, so silence
+between states is no fault); once no valid state came for `state_timeout`
+seconds the status warns "no state for N s", and a controller silent for
+longer than its timeout shows stale: a stopped simulator no longer leaves
+every controller "fresh" beside an age far past its timeout.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -32,21 +41,37 @@ def learning_vector(core: MixerCore) -> tuple[list[float], list[str]]:
 
 
 def mixer_status(
-    core: MixerCore, now: float, rejected: Mapping[str, int], extra: Mapping[str, Any], name: str
+    core: MixerCore,
+    now: float,
+    rejected: Mapping[str, int],
+    extra: Mapping[str, Any],
+    name: str,
+    state_silence: float = 0.0,
+    state_timeout: float = math.inf,
 ) -> DiagnosticStatus:
-    """One DiagnosticStatus: ERROR on a guard violation or a non-finite learner, WARN when degraded."""
+    """One DiagnosticStatus: ERROR on a guard violation or a non-finite learner, WARN when degraded.
+
+    state_silence: seconds since the latest valid state (or since start when none came yet).
+    """
     status = DiagnosticStatus(name="improper_ros: mixer", hardware_id=name)
     values: dict[str, Any] = {f"rejected_{k}": v for k, v in rejected.items()}
     c = core.counters
     values.update(stale_forwarded=c.stale_forwarded, **extra)
     problems: list[str] = []
     level = DiagnosticStatus.OK
+    no_state = state_silence > state_timeout
+    values.update(state_age=f"{state_silence:.3f}", state_timeout=state_timeout)
+    if no_state:
+        problems.append(f"no state for {state_silence:.1f} s")
+    if "lifecycle" in extra:
+        problems.append(str(extra["lifecycle"]))
     for i, controller in enumerate(core.controllers):
-        fresh = core.is_fresh(i, now)
         received = core.buffers[i].last_received
+        age = None if received is None else max(now - received, 0.0)
+        fresh = core.is_fresh(i, now) and not (no_state and age is not None and age > core.timeout(i))
         values[f"fresh_{controller}"] = fresh
         values[f"stale_{controller}"] = c.stale_ticks.get(controller, 0)
-        values[f"age_{controller}"] = "never" if received is None else f"{max(now - received, 0.0):.3f}"
+        values[f"age_{controller}"] = "never" if age is None else f"{age:.3f}"
         values[f"timeout_{controller}"] = core.timeout(i)
         if not fresh:
             problems.append(f"stale: {controller}")
@@ -71,6 +96,7 @@ def mixer_status(
     else:
         learned, labels = learning_vector(core)
         values.update(zip(labels, learned, strict=True))
+        values.update(steps=int(values["steps"]), ticks=c.ticks)  # counts, not the vector's floats
         values["probabilities"] = ",".join(f"{p:.4f}" for p in core.learner.probabilities())
         values["critic_resets"] = getattr(core.learner, "critic_resets", 0)
         if not np.all(np.isfinite(learned)):

@@ -14,6 +14,9 @@ waits for a command, so a sim-time deadline would never expire.
 Controllers can be added and removed at run time (`controllers` parameter, as
 cmd_vel_mux does): subscriptions follow, and the learner keeps the weights of
 the controllers that stay (MixerCore.set_controllers).
+
+A managed node (mixer_lifecycle): it forwards and learns only while active;
+`autostart` (default) activates it at start-up.
 """
 
 from __future__ import annotations
@@ -25,7 +28,7 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.node import Node
+from rclpy.lifecycle import LifecycleNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
@@ -35,6 +38,7 @@ from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_
 from improper_ros.core.learners import acil_config, make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore, theta_of
 from improper_ros.core.mixture import softmax
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.message_adapters import (
     InputRejected,
@@ -48,6 +52,7 @@ from improper_ros.nodes.message_adapters import (
     state_to_array,
 )
 from improper_ros.nodes.mixer_diagnostics import learning_vector, mixer_status
+from improper_ros.nodes.mixer_lifecycle import MixerLifecycle
 from improper_ros.nodes.mixer_parameters import (
     LEARNER_PARAMETERS,
     declare_mixer_parameters,
@@ -70,7 +75,7 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durabi
 DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
 
 
-class MixerNode(Node):
+class MixerNode(CheckedParameters, LifecycleNode):
     def __init__(self) -> None:
         super().__init__("mixer")
         # state, answers, reward and done are served by node_main's lean loop; the rest by the executor
@@ -100,7 +105,10 @@ class MixerNode(Node):
             locks=string_list(self._p("locks")),
             lock_timeout=float(self._p("lock_timeout")),
         )
+        self.lifecycle = MixerLifecycle(self)
         self.latest_state: np.ndarray | None = None
+        self.state_received_at: float | None = None  # steady seconds of the latest valid state
+        self.started_at = time.monotonic()
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.clamped_commands = 0
         self.last_rejection = ""
@@ -139,6 +147,7 @@ class MixerNode(Node):
             self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
         self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
+        self.lifecycle.start()
 
     # --- wiring -------------------------------------------------------------
     def _p(self, name: str) -> Any:
@@ -308,6 +317,7 @@ class MixerNode(Node):
             return
         self._ensure_learner(state)
         self.latest_state = state
+        self.state_received_at = time.monotonic()
         if self.lockstep:
             header = getattr(msg, "header", None)
             stamp = (header.stamp.sec, header.stamp.nanosec) if header is not None else None
@@ -372,7 +382,14 @@ class MixerNode(Node):
             extra["last_rejection"] = self.last_rejection
         if self.command_type is None or not self.state_subscribed:
             extra["discovering"] = "state type" if not self.state_subscribed else "command type"
-        array = DiagnosticArray(status=[mixer_status(self.core, self._now(), self.rejected, extra, self.get_name())])
+        if self.lifecycle.describe():
+            extra["lifecycle"] = self.lifecycle.describe()
+        since = self.state_received_at if self.state_received_at is not None else self.started_at
+        status = mixer_status(
+            self.core, self._now(), self.rejected, extra, self.get_name(),
+            state_silence=time.monotonic() - since, state_timeout=float(self._p("state_timeout")),
+        )
+        array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(array)
 

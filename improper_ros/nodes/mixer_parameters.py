@@ -29,6 +29,7 @@ from rclpy.node import Node
 
 from improper_ros.core.acil import ACILConfig
 from improper_ros.core.baselines import check_probabilities
+from improper_ros.core.features import make_features
 from improper_ros.core.learners import ACIL_FIELDS, LEARNER_ALGORITHMS, acil_config, make_learner
 
 # learner parameters changeable at run time: the ACIL fields except the critic's shape (read-only)
@@ -43,6 +44,9 @@ DEFAULTS = ACILConfig()
 POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
 COUNT = [IntegerRange(from_value=1, to_value=100000)]
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
+# (0, 1]: the descriptor holds [0, 1], validate_changes refuses the 0
+FRACTION = [FloatingPointRange(from_value=0.0, to_value=1.0)]
+TICKS = ("state", "timer")
 # a name that can be one token of a ROS topic name (controllers/<name>/command)
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _TOPIC = re.compile(r"^[~/]?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
@@ -82,9 +86,13 @@ def declare_mixer_parameters(node: Node) -> None:
         DEFAULTS.critic_iterations,
         _descriptor("T_c, critic steps per actor step", integer_range=COUNT),
     )
-    d("min_gain", DEFAULTS.min_gain, _descriptor("robust variant: floor of the sign-agreement step gain"))
+    d(
+        "min_gain",
+        DEFAULTS.min_gain,
+        _descriptor("robust variant: floor of the sign-agreement step gain, in (0, 1]", floating_point_range=FRACTION),
+    )
     d("exp3_learning_rate", 0.01, _descriptor("EXP3 learning rate", floating_point_range=POSITIVE))
-    d("exp3_exploration", 0.05, _descriptor("EXP3 uniform exploration in (0, 1]"))
+    d("exp3_exploration", 0.05, _descriptor("EXP3 uniform exploration in (0, 1]", floating_point_range=FRACTION))
     d("features", DEFAULTS.features, _descriptor("phi(s): identity, scaled, quadratic or bias", read_only=True))
     d("feature_scale", DEFAULTS.feature_scale, _descriptor("states are divided by this before phi", read_only=True))
     d("theta_init", [0.0], _descriptor("initial theta, one per controller ([0.0] = uniform)"))
@@ -113,7 +121,15 @@ def declare_mixer_parameters(node: Node) -> None:
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
         ),
     )
-    d("tick", "state", _descriptor("state: one tick per state message (lock-step); timer: rate_hz", read_only=True))
+    d(
+        "tick",
+        "state",
+        _descriptor(
+            "state: one tick per state message (lock-step); timer: rate_hz",
+            read_only=True,
+            additional_constraints=f"one of {', '.join(TICKS)}",
+        ),
+    )
     d(
         "rate_hz",
         50.0,
@@ -122,6 +138,11 @@ def declare_mixer_parameters(node: Node) -> None:
             read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)],
         ),
+    )
+    d(
+        "state_timeout",
+        1.0,
+        _descriptor("seconds without a valid state before /diagnostics warn 'no state'", floating_point_range=SECONDS),
     )
     d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
     d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
@@ -212,6 +233,9 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     fallback = merged["fallback_controller"]
     if fallback and fallback not in controllers:
         raise ValueError(f"fallback_controller {fallback!r} is not one of {controllers}")
+    if merged["tick"] not in TICKS:
+        raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
+    make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")

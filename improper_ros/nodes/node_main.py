@@ -3,8 +3,8 @@
 ros2/demos style (the spin ends on SIGINT/SIGTERM or ExternalShutdownException;
 destroy_node and try_shutdown in finally), plus what every node here needs:
 
-- a node whose parameters are invalid exits with the reason and code 2
-  instead of a traceback;
+- bad ROS arguments or a bad start-up parameter value exit with one
+  `[FATAL]` line and code 2 instead of a traceback (startup_errors);
 - SIGINT and SIGTERM only *request* a stop. rclpy's own handlers chain to
   Python's KeyboardInterrupt, which can land anywhere: inside a callback that
   is writing a bag chunk, or inside the shutdown itself when Ctrl-C reaches a
@@ -28,7 +28,6 @@ from __future__ import annotations
 import gc
 import os
 import signal
-import sys
 import threading
 from collections.abc import Callable
 
@@ -39,6 +38,7 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from improper_ros.nodes.hot_path import ColdPathThread, HotPathGroup, HotPathLoop
+from improper_ros.nodes.startup_errors import build_or_exit, init_or_exit
 
 STOP_SIGNALS = (signal.SIGINT, signal.SIGTERM)
 
@@ -83,14 +83,9 @@ def run_node(
     done: Callable[[Node], bool] | None = None,
 ) -> None:
     """Spin make_node() until shutdown, or until done(node) is true (a simulator that finished)."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_or_exit(args, signal_handler_options=SignalHandlerOptions.NO)
     stop = install_stop_request()
-    try:
-        node = make_node()
-    except ValueError as error:
-        print(f"[FATAL] {error}", file=sys.stderr)
-        rclpy.try_shutdown()
-        sys.exit(2)
+    node = build_or_exit(make_node)
     # start-up objects (modules, message classes, the node) to the permanent generation: the cyclic
     # collector's full passes then scan only what the run allocates (shorter pauses mid-tick)
     gc.freeze()

@@ -15,24 +15,29 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Int32
 
 from improper_ros.envs.queues import NETWORKS
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class QueueControllerNode(Node):
+class QueueControllerNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("queue_controller")
         d = self.declare_parameter
         d("name", "serve0", ParameterDescriptor(description="publishes on controllers/<name>/command", read_only=True))
         d("policy", "serve:0", ParameterDescriptor(description=f"one of {', '.join(POLICY_KINDS)}", read_only=True))
-        d("network", "two_queue", ParameterDescriptor(description=f"one of {', '.join(NETWORKS)}", read_only=True))
-        d("tie_break", "random", ParameterDescriptor(description=f"one of {', '.join(TIE_BREAKS)}", read_only=True))
+        declare(self, "network", "two_queue", "conflict graph", read_only=True, choices=list(NETWORKS))
+        declare(self, "tie_break", "random", "how ties are broken", read_only=True, choices=TIE_BREAKS)
         d("seed", 0, ParameterDescriptor(description="tie-breaking seed", read_only=True))
         p = lambda name: self.get_parameter(name).value  # noqa: E731
-        self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
+        try:
+            self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
+        except ValueError as error:
+            raise self.parameter_error("policy", str(error), f"one of {', '.join(POLICY_KINDS)}") from None
         self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RELIABLE)
         # answered on node_main's lean loop: the state -> answer path is every tick's critical path
         self.create_subscription(JointState, "state", self._on_state, RELIABLE, callback_group=enable_hot_path(self))

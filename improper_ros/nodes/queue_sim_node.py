@@ -17,20 +17,18 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.parameter_declaration import declare
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class QueueSimNode(Node):
+class QueueSimNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("queue_sim")
         d = self.declare_parameter
-        d(
-            "network",
-            "two_queue",
-            ParameterDescriptor(description=f"conflict graph: {', '.join(NETWORKS)}", read_only=True),
-        )
+        declare(self, "network", "two_queue", "conflict graph", read_only=True, choices=list(NETWORKS))
         d("rates", [0.4, 0.4], ParameterDescriptor(description="Bernoulli arrival rate per queue", read_only=True))
         d(
             "switch_at",

@@ -48,7 +48,7 @@ from typing import Any
 
 import rclpy
 import yaml
-from rcl_interfaces.msg import ParameterDescriptor, ParameterType
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -56,10 +56,14 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from improper_ros.bag.errors import BagError
 from improper_ros.bag.writer import BagWriter
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.parameter_declaration import declare
 
 RECORD_DEPTH = 1000
+PERIOD = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
 INFINITE_SEC, INFINITE_NSEC = 2147483647, 4294967295  # how rosbag2 writes an infinite duration
 
 
@@ -116,7 +120,7 @@ def subscription_qos(offered: list[QoSProfile]) -> QoSProfile:
     )
 
 
-class RecorderNode(Node):
+class RecorderNode(CheckedParameters, Node):
     """Subscribes to the requested (or all) topics and writes their CDR to a bag."""
 
     def __init__(self, **node_options: Any) -> None:
@@ -130,32 +134,21 @@ class RecorderNode(Node):
                 read_only=True,
             ),
         )
-        self.declare_parameter(
-            "output",
-            "bag",
-            ParameterDescriptor(description="bag folder to create (must not exist)", read_only=True),
+        declare(
+            self, "output", "bag", "bag folder to create", read_only=True,
+            check=lambda path: "it exists already; bags are never overwritten" if Path(path).exists() else None,
+            constraints="a path that does not exist yet",
         )
-        self.declare_parameter(
-            "storage",
-            "mcap",
-            ParameterDescriptor(description="storage plugin: mcap or sqlite3", read_only=True),
-        )
-        self.declare_parameter(
-            "discovery_period",
-            1.0,
-            ParameterDescriptor(description="seconds between looks for new topics", read_only=True),
-        )
-        self.declare_parameter(
-            "flush_period",
-            1.0,
-            ParameterDescriptor(description="seconds between flushes; bounds what a crash loses", read_only=True),
-        )
+        declare(self, "storage", "mcap", "storage plugin", read_only=True, choices=("mcap", "sqlite3"))
+        declare(self, "discovery_period", 1.0, "seconds between looks for new topics", PERIOD, read_only=True)
+        declare(self, "flush_period", 1.0, "seconds between flushes; bounds what a crash loses", PERIOD, read_only=True)
         wanted = topics_parameter.value or []  # None when unset: get_parameter would raise
         self._wanted = {self.resolve_topic_name(name) for name in wanted if name}
         storage = self.get_parameter("storage").value
-        if storage not in ("mcap", "sqlite3"):
-            raise ValueError(f"storage must be 'mcap' or 'sqlite3', not {storage!r}")
-        self.bag = BagWriter(Path(self.get_parameter("output").value), storage=storage).open()
+        try:
+            self.bag = BagWriter(Path(self.get_parameter("output").value), storage=storage).open()
+        except BagError as error:
+            raise self.parameter_error("output", error.problem, "a folder that can be created") from None
         self._recorded: dict[str, Any] = {}
         self._lock = threading.Lock()  # writes and flushes may come from different executors
         self.create_timer(self.get_parameter("discovery_period").value, self.discover)

@@ -13,6 +13,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.message_adapters import import_message_type
 from improper_ros.nodes.node_main import run_node
 
@@ -20,7 +21,7 @@ from improper_ros.nodes.node_main import run_node
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class RelayNode(Node):
+class RelayNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("relay")
         self.declare_parameter(

@@ -25,7 +25,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
-from rcl_interfaces.msg import ParameterDescriptor
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.context import Context
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
@@ -34,20 +34,24 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from rosgraph_msgs.msg import Clock
 
+from improper_ros.bag.errors import BagError
 from improper_ros.bag.reader import bag_info, read_raw
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.node_main import ignore_stop_signals, install_stop_request
+from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.nodes.recorder_node import message_class
+from improper_ros.nodes.startup_errors import build_or_exit, exit_fatal, init_or_exit
 
 REPLAY_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class ReplayNode(Node):
+class ReplayNode(CheckedParameters, Node):
     """Publishes a bag's messages, timed by their stored timestamps."""
 
     def __init__(self, **node_options: Any) -> None:
         super().__init__("replay", **node_options)
-        self.declare_parameter("bag", "", ParameterDescriptor(description="bag to play"))
-        self.declare_parameter("rate", 1.0, ParameterDescriptor(description="speed factor (> 0)"))
+        declare(self, "bag", "", "bag to play", check=_bag_problem, constraints="an existing bag folder or file")
+        declare(self, "rate", 1.0, "speed factor", [FloatingPointRange(from_value=1e-6, to_value=1e6)])
         self.declare_parameter("clock", False, ParameterDescriptor(description="publish /clock"))
         self._topics = self.declare_parameter(
             "topics",
@@ -60,7 +64,8 @@ class ReplayNode(Node):
             ParameterDescriptor(description="FROM:=TO topic renames"),
         )
         self.declare_parameter("loop", False, ParameterDescriptor(description="play repeatedly"))
-        self.declare_parameter("start_delay", 0.0, ParameterDescriptor(description="seconds to wait before playing"))
+        seconds = [FloatingPointRange(from_value=0.0, to_value=3600.0)]
+        declare(self, "start_delay", 0.0, "seconds to wait before playing", seconds)
         self._publishers_by_topic: dict[str, Any] = {}
         self._clock_publisher = None
 
@@ -123,6 +128,12 @@ class ReplayNode(Node):
         return published
 
 
+def _bag_problem(path: str) -> str | None:
+    if not path:
+        return "no bag given"
+    return None if Path(path).exists() else "no such file or folder"
+
+
 def _parse_remaps(remaps: Iterable[str] | dict[str, str]) -> dict[str, str]:
     if isinstance(remaps, dict):
         return remaps
@@ -170,12 +181,14 @@ def play(
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    init_or_exit(args, signal_handler_options=SignalHandlerOptions.NO)
     stop = install_stop_request()  # SIGINT ends play() between messages; see node_main
-    node = None
+    node = build_or_exit(ReplayNode)
     try:
-        node = ReplayNode()
         node.play(stop)
+    except BagError as error:
+        # a bag that exists but cannot be read: the same one line as any other bad start-up value
+        exit_fatal(str(node.parameter_error("bag", error.problem, "a readable rosbag2 bag")))
     except ExternalShutdownException:
         pass
     finally:

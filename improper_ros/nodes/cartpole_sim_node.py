@@ -60,6 +60,10 @@ def _urdf_problem(value: str) -> str | None:
     return None
 
 
+def _q_diag_problem(value: list[float]) -> str | None:
+    return None if len(value) == 4 and min(value) >= 0.0 else "not 4 non-negative numbers"
+
+
 class CartpoleSimNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("cartpole_sim")
@@ -86,7 +90,10 @@ class CartpoleSimNode(CheckedParameters, Node):
         self._declare(
             "process_noise_std", 0.0, "N(0, std^2) added to both velocities per step", _float_range(0.0, 10.0)
         )
-        self._declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)")
+        self._declare(
+            "q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)",
+            check=_q_diag_problem, constraints="4 non-negative numbers",
+        )
         self._declare("r", 0.1, "R in -(x^T Q x + R u^2)", _float_range(0.0, 1e6))
         self._declare(
             "seed",
@@ -129,8 +136,6 @@ class CartpoleSimNode(CheckedParameters, Node):
             gui=p("gui"),
         )
         q_diag = np.asarray(p("q_diag"), dtype=float)
-        if q_diag.shape != (4,) or np.any(q_diag < 0.0):
-            raise self.parameter_error("q_diag", "", "4 non-negative numbers")
         self.env = CartpoleEnv(config, q=np.diag(q_diag), r=p("r"), seed=p("seed"))
         self.total_steps = 0
         self.episodes = 0

@@ -1,0 +1,128 @@
+"""Every executable, started as a real process with a bad start-up value, exits with code 2 and prints
+exactly one line: `[FATAL] ...` naming the parameter (or ROS argument), the value and what is allowed.
+No traceback, whatever the kind of mistake: out of range (rclpy's InvalidParameterValueException),
+wrong type (InvalidParameterTypeException), a params file that does not exist (RCLError from
+rclpy.init), and values that only the node itself can judge (queue_sim network, cartpole_sim urdf,
+replay bag, mixer tick/features/feature_scale, ...).
+
+Also: every executable's node class derives from CheckedParameters, so a parameter or node added
+later gets the same treatment.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+MISSING_FILE = "/no/such/params.yaml"
+# (executable module, ROS arguments, fragments the one line must contain: parameter, value, what is allowed)
+CASES = [
+    # out of range
+    ("mixer_node", ["-p", "actor_step_size:=-1.0"], ["actor_step_size", "-1.0", "[0, 1e+06]"]),
+    ("mixer_node", ["-p", "discount:=0.9999"], ["discount", "0.9999", "[0, 0.999]"]),
+    ("mixer_node", ["--params-file", "{discount_file}"], ["discount", "1.0", "[0, 0.999]"]),
+    ("queue_sim_node", ["-p", "buffer:=0"], ["buffer", "= 0", "[1, 1000000000]"]),
+    ("cartpole_sim_node", ["-p", "dt:=5.0"], ["dt", "5.0", "[0.0001, 1]"]),
+    ("lqr_controller_node", ["-p", "perturbation_sign:=0"], ["perturbation_sign", "= 0", "in steps of 2"]),
+    ("recorder_node", ["-p", "flush_period:=0.0"], ["flush_period", "0.0", "[0.001, 3600]"]),
+    ("replay_node", ["-p", "bag:={existing_dir}", "-p", "rate:=0.0"], ["rate", "0.0", "[1e-06, 1e+06]"]),
+    # wrong type
+    ("mixer_node", ["-p", "actor_step_size:=abc"], ["actor_step_size", "'abc'", "a number"]),
+    ("mixer_node", ["-p", "learning_enabled:=maybe"], ["learning_enabled", "'maybe'", "true or false"]),
+    ("mixer_node", ["-p", "use_sim_time:=maybe"], ["use_sim_time", "'maybe'", "true or false"]),
+    ("lqr_controller_node", ["-p", "perturbation_scale:=abc"], ["perturbation_scale", "'abc'", "a number"]),
+    ("queue_sim_node", ["-p", "slot_seconds:=abc"], ["slot_seconds", "'abc'", "a number"]),
+    ("queue_controller_node", ["-p", "seed:=abc"], ["seed", "'abc'", "an integer"]),
+    ("cartpole_sim_node", ["-p", "dt:=abc"], ["dt", "'abc'", "a number"]),
+    ("recorder_node", ["-p", "storage:=5"], ["storage", "= 5", "mcap"]),
+    ("replay_node", ["-p", "bag:={existing_dir}", "-p", "rate:=abc"], ["rate", "'abc'", "a number"]),
+    # a params file that does not exist, and a malformed override (RCLError from rclpy.init)
+    *[(module, ["--params-file", MISSING_FILE], ["--params-file", MISSING_FILE, "parameter file"])
+      for module in ("mixer_node", "queue_sim_node", "queue_controller_node", "cartpole_sim_node",
+                     "lqr_controller_node", "recorder_node", "replay_node")],
+    ("mixer_node", ["-p", "discount"], ["-p", "discount", "name:=value"]),
+    # values only the node can judge
+    ("mixer_node", ["-p", "algorithm:=bogus"], ["algorithm", "bogus", "nac, ac, spge, exp3, fixed"]),
+    ("mixer_node", ["-p", "tick:=sometimes"], ["tick", "sometimes", "state, timer"]),
+    ("mixer_node", ["-p", "features:=bogus"], ["features", "bogus", "identity, scaled, quadratic, bias"]),
+    ("mixer_node", ["-p", "feature_scale:=0.0"], ["feature_scale", "0.0", "positive"]),
+    ("queue_sim_node", ["-p", "network:=bogus"], ["network", "'bogus'", "two_queue, path4"]),
+    ("queue_sim_node", ["-p", "rates:=[1.5, 0.4]"], ["rates", "1.5", "[0, 1]"]),
+    ("queue_controller_node", ["-p", "policy:=bogus"], ["policy", "'bogus'", "lqf, max_weight, mer"]),
+    ("queue_controller_node", ["-p", "tie_break:=bogus"], ["tie_break", "'bogus'", "random, max_weight, first"]),
+    ("cartpole_sim_node", ["-p", "urdf:=bogus"], ["urdf", "'bogus'", "gym, paper or the path of an existing"]),
+    ("cartpole_sim_node", ["-p", "q_diag:=[1.0]"], ["q_diag", "[1.0]", "4 non-negative numbers"]),
+    ("lqr_controller_node", ["-p", "q_diag:=[1.0]"], ["q_diag", "[1.0]", "4 non-negative"]),
+    ("recorder_node", ["-p", "storage:=bogus"], ["storage", "'bogus'", "mcap, sqlite3"]),
+    ("recorder_node", ["-p", "output:={existing_dir}"], ["output", "{existing_dir}", "does not exist yet"]),
+    ("replay_node", ["-p", "bag:=/no/such/bag"], ["bag", "'/no/such/bag'", "an existing bag"]),
+    ("replay_node", ["-p", "bag:={existing_dir}"], ["bag", "{existing_dir}", "a readable rosbag2 bag"]),
+]
+EXECUTABLE_MODULES = ("mixer_node", "queue_sim_node", "queue_controller_node", "cartpole_sim_node",
+                      "lqr_controller_node", "recorder_node", "replay_node")
+
+
+def _run(module: str, args: list[str], domain: int) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *args],
+        env=ros_environment(domain), capture_output=True, text=True, timeout=60,
+    )
+
+
+def test_every_bad_startup_value_is_one_fatal_line_and_exit_2(ros_domain_id: int, tmp_path: Path) -> None:
+    discount_file = tmp_path / "discount.yaml"
+    discount_file.write_text("mixer:\n  ros__parameters:\n    discount: 1.0\n")
+    existing_dir = tmp_path / "not_a_bag"
+    existing_dir.mkdir()
+    fill = {"discount_file": str(discount_file), "existing_dir": str(existing_dir)}
+    cases = [(m, [a.format(**fill) for a in args], [f.format(**fill) for f in frags]) for m, args, frags in CASES]
+    assert {module for module, _, _ in cases} == set(EXECUTABLE_MODULES)
+    # the processes exit within a second or two; three at a time keeps the 2-core machine usable
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), cases))
+    failures = []
+    for (module, args, fragments), result in zip(cases, results, strict=True):
+        output = (result.stdout + result.stderr).strip()
+        lines = output.splitlines()
+        problems = []
+        if result.returncode != 2:
+            problems.append(f"exit code {result.returncode}")
+        if "Traceback" in output:
+            problems.append("a traceback")
+        if len(lines) != 1 or not lines[0].startswith("[FATAL] "):
+            problems.append(f"{len(lines)} lines, not one [FATAL] line")
+        missing = [f for f in fragments if f not in output]
+        if missing:
+            problems.append(f"does not name {missing}")
+        if problems:
+            failures.append(f"{module} {' '.join(args)}: {', '.join(problems)}\n    {output[-600:]}")
+    assert not failures, "\n".join(failures)
+
+
+def test_every_executable_node_gets_the_checked_parameters() -> None:
+    from rclpy.node import Node
+
+    from improper_ros.nodes.checked_parameters import CheckedParameters
+
+    for module_name in EXECUTABLE_MODULES:
+        module = importlib.import_module(f"improper_ros.nodes.{module_name}")
+        nodes = [cls for _, cls in inspect.getmembers(module, inspect.isclass)
+                 if issubclass(cls, Node) and cls.__module__ == module.__name__]
+        assert nodes, f"{module_name} defines no node class"
+        for cls in nodes:
+            assert issubclass(cls, CheckedParameters), f"{cls.__name__} does not derive from CheckedParameters"
+            assert cls.__mro__.index(CheckedParameters) < cls.__mro__.index(Node), (
+                f"{cls.__name__}: CheckedParameters must come before Node among its bases"
+            )

@@ -377,7 +377,8 @@ class MixerCore:
         return decision
 
     def _learn(self, transitions: list) -> int:
-        if not self.learning_enabled or self._locked:
+        # suspended: not even a transition of the last active tick, so a checkpoint taken now stays the last word
+        if not self.learning_enabled or self._locked or self.suspended is not None:
             self.counters.unlearned += len(transitions)
             return 0
         for t in transitions:

@@ -1,0 +1,124 @@
+"""The mixer as a managed node, driven over DDS through its lifecycle services as `ros2 lifecycle set`
+drives it: unconfigured and inactive it forwards nothing (only the fallback with
+inactive_fallback) and learns nothing; deactivate/activate keeps the learned weights; shutdown
+writes the checkpoint.
+
+Real processes: two queue_controllers (c0 always answers 0, c1 always 1) and a timer-mode mixer
+started with autostart:=false; the test process publishes state and reward at 50 Hz.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from lifecycle_msgs.msg import Transition  # noqa: E402
+from lifecycle_msgs.srv import ChangeState, GetState  # noqa: E402
+from mixer_dds_harness import Harness, controller, mixer  # noqa: E402
+
+from improper_ros.core.checkpoint import load_checkpoint  # noqa: E402
+from improper_ros.experiments.demos.ros_processes import stop_all  # noqa: E402
+
+pytestmark = pytest.mark.ros
+LEARNING_RATE = 0.05
+EXPLORATION = 0.05
+SETTLE = 0.3  # a transition's effect reaching us, plus commands already in flight
+QUIET = 1.5  # how long "nothing forwarded" is watched (75 state ticks)
+
+
+class Lifecycle:
+    def __init__(self, harness: Harness) -> None:
+        self.harness = harness
+        self.change = harness.node.create_client(ChangeState, "/mixer/change_state")
+        self.get = harness.node.create_client(GetState, "/mixer/get_state")
+
+    def state(self) -> str:
+        return self.harness._call(self.get, GetState.Request()).current_state.label
+
+    def set(self, label: str) -> float:
+        """Like `ros2 lifecycle set /mixer <label>`; returns when the mixer answered."""
+        request = ChangeState.Request(transition=Transition(label=label))
+        assert self.harness._call(self.change, request).success, f"transition {label} refused"
+        return time.monotonic()
+
+
+def _thetas(values: dict[str, str]) -> list[float]:
+    return [float(values["theta_c0"]), float(values["theta_c1"])]
+
+
+def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
+    ros_domain_id: int, tmp_path: Path
+) -> None:
+    checkpoint = tmp_path / "mixer.json"
+    harness = Harness(ros_domain_id)
+    processes = [controller(f"c{i}", i, ros_domain_id, tmp_path) for i in range(2)]
+    processes.append(mixer(ros_domain_id, tmp_path, {
+        "controllers": "[c0,c1]", "fallback_controller": "c1", "autostart": "false", "algorithm": "exp3",
+        "exp3_learning_rate": str(LEARNING_RATE), "exp3_exploration": str(EXPLORATION),
+        "checkpoint_path": str(checkpoint), "checkpoint_period": "100000",
+    }))
+    lifecycle = Lifecycle(harness)
+    try:
+        assert lifecycle.state() == "unconfigured"
+        harness.wait_for(lambda: harness.diagnostic("lifecycle"), 10.0, "diagnostics of the unconfigured mixer")
+        time.sleep(QUIET)
+        assert harness.values_between(0.0) == set(), "an unconfigured mixer must forward nothing"
+
+        configured = lifecycle.set("configure")
+        assert lifecycle.state() == "inactive"
+        time.sleep(QUIET)
+        assert harness.values_between(0.0) == set(), "an inactive mixer must forward nothing"
+        assert not checkpoint.exists()
+
+        activated = lifecycle.set("activate")
+        assert lifecycle.state() == "active"
+        harness.wait_for_values({0, 1}, since=activated, timeout=10.0)
+        harness.wait_for(lambda: harness.learning and harness.learning[-1][1]["steps"] >= 50, 10.0, "50 EXP3 steps")
+
+        deactivated = lifecycle.set("deactivate")
+        assert lifecycle.state() == "inactive"
+        held = harness.diagnostics_since(deactivated + SETTLE)
+        time.sleep(QUIET)
+        assert harness.values_between(deactivated + SETTLE) == set(), "a deactivated mixer must forward nothing"
+        later = harness.diagnostics_since(time.monotonic())
+        assert later["steps"] == held["steps"] and _thetas(later) == _thetas(held), "nothing learned while inactive"
+        assert later["transitions"] == held["transitions"]
+        held_theta, held_steps = _thetas(held), int(held["steps"])
+        assert held_steps >= 50 and held_theta != [0.0, 0.0], "EXP3 learned something before the deactivate"
+
+        assert harness.set_parameter("inactive_fallback", True) == (True, "")
+        fallback_on = time.monotonic()
+        harness.wait_for_values({1}, since=fallback_on, timeout=5.0)
+        time.sleep(QUIET)
+        assert harness.values_between(fallback_on + SETTLE) == {1}, "inactive with inactive_fallback: only c1"
+        assert harness.diagnostics_since(time.monotonic())["steps"] == held["steps"]
+
+        reactivated = lifecycle.set("activate")
+        harness.wait_for_values({0, 1}, since=reactivated, timeout=10.0)
+        with harness.lock:
+            resumed = next(values for t, values in harness.learning if t > reactivated)
+        # weights kept: the learner continues from the held weights, at most its updates since away
+        # (an EXP3 update moves a log-weight by at most learning_rate / p, p >= exploration / 2)
+        updates = int(resumed["steps"]) - held_steps
+        assert updates >= 0, "the step count restarted: the learner was rebuilt"
+        bound = updates * LEARNING_RATE / (EXPLORATION / 2)
+        moved = max(abs(a - b) for a, b in zip(_thetas(resumed), held_theta, strict=True))
+        assert moved <= bound + 1e-12, (moved, bound)
+
+        shut_down = lifecycle.set("shutdown")
+        assert lifecycle.state() == "finalized"
+        final = harness.diagnostics_since(shut_down + SETTLE)
+        saved = load_checkpoint(checkpoint)
+        assert saved is not None, "shutdown must write the checkpoint"
+        assert saved["learner"]["log_weights"] == pytest.approx(_thetas(final), abs=1e-12)
+        assert saved["learner"]["steps"] == int(final["steps"]) > held_steps
+        time.sleep(QUIET)
+        assert harness.values_between(shut_down + SETTLE) == {1}, "finalized: only the fallback (inactive_fallback)"
+        assert configured < activated < deactivated < reactivated < shut_down
+    finally:
+        harness.close()
+        stop_all(processes)

@@ -1,12 +1,13 @@
 # Cartpole demo: the paper's table setting (appendix 'Cartpole Experiments').
 # Two unstable base controllers K1 = K_opt + Delta, K2 = K_opt - Delta (one
 # seeded relative Delta, scale 0.7, seed 11) that a mixer learns to mix.
-# Start the controllers with a node-name remap, e.g.
+# The keys match these node names in any namespace (/**/name). Start the controllers with a
+# node-name remap, e.g.
 #   ros2 run improper_ros lqr_controller --ros-args -r __node:=k1 --params-file config/cartpole_demo.yaml
 # `improper-ros demo cartpole` loads this file for every node and overrides the
 # run's settings on top (stop_after, seed, the episode cap, and the gains of k1/k2
 # as explicit `gain` values designed from the URDF, bit-identical to the table's).
-cartpole_sim:
+/**/cartpole_sim:
   ros__parameters:
     urdf: gym              # l = 0.5 m; 'paper' bundles the l = 1 m pole of the paper's table
     dt: 0.02
@@ -19,10 +20,10 @@ cartpole_sim:
     q_diag: [1.0, 1.0, 10.0, 1.0]
     r: 0.1
     seed: 0
-    min_subscribers: 4     # mixer, k1, k2 and the demo's recorder hear s_0
+    min_subscribers: 3     # mixer, k1 and k2 hear s_0 (the demo adds its recorder: 4)
     kick_period: 2.0       # re-send an unanswered state (new stamp) after this; above mixer.command_timeout
 
-k1:
+/**/k1:
   ros__parameters:
     controller_name: k1
     pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
@@ -30,7 +31,7 @@ k1:
     perturbation_sign: 1
     seed: 11
 
-k2:
+/**/k2:
   ros__parameters:
     controller_name: k2
     pole_inertia: 0.0083541667  # the bundled gym URDF's, so K matches the experiment's
@@ -38,13 +39,13 @@ k2:
     perturbation_sign: -1
     seed: 11
 
-k_opt:
+/**/k_opt:
   ros__parameters:
     controller_name: k_opt
     pole_inertia: 0.0083541667
     perturbation_scale: 0.0
 
-mixer:
+/**/mixer:
   ros__parameters:
     controllers: [k1, k2]
     command_type: std_msgs/msg/Float64

@@ -1,7 +1,9 @@
 # The queue demo: two "always serve queue i" schedulers, neither of which can
 # stabilise lambda = (0.4, 0.4) alone, and a mixer that learns to mix them.
 # Load with: ros2 run improper_ros <exe> --ros-args --params-file queue_demo.yaml
-queue_sim:
+# (keys match these node names in any namespace: /**/name). queue_sim stops after max_steps
+# slots, the length of `make demo`; -p max_steps:=0 (or the launch's max_steps:=0) runs forever.
+/**/queue_sim:
   ros__parameters:
     network: two_queue
     rates: [0.4, 0.4]
@@ -9,15 +11,15 @@ queue_sim:
     seed: 0
     max_steps: 20000
     min_subscribers: 3        # mixer + two controllers, so no state is lost at start-up
-serve0:
+/**/serve0:
   ros__parameters:
     name: serve0
     policy: "serve:0"
-serve1:
+/**/serve1:
   ros__parameters:
     name: serve1
     policy: "serve:1"
-mixer:
+/**/mixer:
   ros__parameters:
     controllers: [serve0, serve1]
     command_type: std_msgs/msg/Int32

@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+from rclpy.clock import Clock as SteadyClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
@@ -155,8 +157,10 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.state = self.env.reset()
         self.last_force = 0.0
         self.kick_period = float(p("kick_period"))
-        self.last_publish = self.get_clock().now()
-        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick)
+        # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
+        self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
+        self.last_publish = self.steady.now()
+        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, clock=self.steady)
 
     def _declare(self, name: str, default: Any, description: str, *ranges: Any, **keyword_ranges: Any) -> None:
         # every simulator parameter needs a restart to take effect
@@ -178,7 +182,7 @@ class CartpoleSimNode(CheckedParameters, Node):
         msg.velocity = [x_dot, theta_dot]
         msg.effort = [self.last_force, 0.0]
         self.state_pub.publish(msg)
-        self.last_publish = self.get_clock().now()
+        self.last_publish = self.steady.now()
 
     def _kick(self) -> None:
         if self.finished:
@@ -191,8 +195,14 @@ class CartpoleSimNode(CheckedParameters, Node):
                 self.started = True
                 self.get_logger().info(f"starting: {listening} state subscribers, {commanders} commanders")
                 self._publish_state()
+            else:
+                self.get_logger().info(
+                    f"waiting for {max(wanted, 1)} state subscribers (have {listening}) and a command publisher "
+                    f"(have {commanders}); min_subscribers sets how many",
+                    throttle_duration_sec=2.0,
+                )
             return
-        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
+        idle = (self.steady.now() - self.last_publish).nanoseconds * 1e-9
         if idle > self.kick_period:
             # a new stamp: to every listener this is a new state, answered once
             self.resends += 1
@@ -224,7 +234,7 @@ class CartpoleSimNode(CheckedParameters, Node):
             self.get_logger().info(f"finished {self.total_steps} steps, {self.episodes} episodes ended")
             # the last state a little later, so its listeners surely have the last reward and done
             # first: whatever they log when it arrives then covers every step
-            self._final_timer = self.create_timer(0.2, self._publish_final_state)
+            self._final_timer = self.create_timer(0.2, self._publish_final_state, clock=self.steady)
             return
         self._publish_state()
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import rclpy
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock as SteadyClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -92,8 +94,10 @@ class QueueSimNode(CheckedParameters, Node):
         self.started = False
         self.finished = False
         self.resends = 0
-        self.last_publish = self.get_clock().now()
-        self.create_timer(0.05, self._watchdog)
+        # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
+        self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
+        self.last_publish = self.steady.now()
+        self.create_timer(0.05, self._watchdog, clock=self.steady)
 
     def _stamp(self):
         # Slot k is stamped (k + 1) slots (a zero stamp reads as "no stamp" downstream), plus 1 ns per
@@ -107,7 +111,7 @@ class QueueSimNode(CheckedParameters, Node):
         msg = JointState(name=self.names, position=[float(q) for q in self.queues])
         msg.header.stamp = stamp
         self.state_pub.publish(msg)
-        self.last_publish = self.get_clock().now()
+        self.last_publish = self.steady.now()
 
     def _watchdog(self) -> None:
         if self.finished:
@@ -126,7 +130,7 @@ class QueueSimNode(CheckedParameters, Node):
                     throttle_duration_sec=2.0,
                 )
             return
-        idle = (self.get_clock().now() - self.last_publish).nanoseconds * 1e-9
+        idle = (self.steady.now() - self.last_publish).nanoseconds * 1e-9
         if idle > self.get_parameter("resend_period").value:
             self.resends += 1
             self.get_logger().warn(f"no command for slot {self.env.slot}: re-sending its state")

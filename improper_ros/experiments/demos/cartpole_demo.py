@@ -333,7 +333,7 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
             "-p", f"command_timeout:={config.command_timeout}"], domain_id, logs / "mixer.log", "mixer"))
         time.sleep(2.0)  # let the recorder discover every topic before the first state
         sim = NodeProcess("cartpole_sim_node", [
-            *params, "-p", f"stop_after:={config.steps}", "-p", f"seed:={config.seed}",
+            *params, "-p", f"stop_after:={config.steps}", "-p", f"seed:={config.seed}", "-p", "min_subscribers:=4",
             "-p", f"max_steps:={config.episode_steps}", "-p", f"urdf:={config.urdf}"],
             domain_id, logs / "cartpole_sim.log", "cartpole_sim")
         processes.append(sim)

@@ -4,7 +4,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 STEPS ?= 20000
 STAMP := $(VENV)/.installed
-SOURCES := $(shell find improper_ros config launch urdf resource -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
+SOURCES := $(shell find improper_ros config launch urdf resource scripts -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
 
 .PHONY: setup demo demo-cartpole test lint bench soak paper clean
 

@@ -1,47 +1,20 @@
 """ament_python package set-up, usable by colcon and by plain pip.
 
-ROS executables are installed as small shims into ``lib/improper_ros/`` through
-``data_files`` (pip ignores setup.cfg's ``install_scripts``, and ``ros2 run``
-only looks in ``<prefix>/lib/<package>``). Each shim runs the python of the
-venv it was installed into when there is one, else ``python3``.
+ROS executables are small shell shims in scripts/, installed into ``lib/improper_ros/`` through
+``data_files`` (pip ignores setup.cfg's ``install_scripts``, and ``ros2 run`` only looks in
+``<prefix>/lib/<package>``). Each runs the python of the venv it was installed into when there is
+one, else ``python3``. They are files of the source tree, not generated: colcon runs this file in
+the source directory (to read data_files, and to install), so anything it wrote would land there.
 """
 
 from glob import glob
-from pathlib import Path
 
 from setuptools import find_packages, setup
 
 PACKAGE = "improper_ros"
 
-# ros2 run improper_ros <exe>  ->  python -m improper_ros.nodes.<module>
-EXECUTABLES = {
-    "mixer": "mixer_node",
-    "queue_sim": "queue_sim_node",
-    "queue_controller": "queue_controller_node",
-    "cartpole_sim": "cartpole_sim_node",
-    "lqr_controller": "lqr_controller_node",
-    "recorder": "recorder_node",
-    "replay": "replay_node",
-}
-
-SHIM = """#!/bin/sh
-# ros2 run shim for improper_ros: prefer the venv python of this install prefix.
-prefix="$(cd "$(dirname "$0")/../.." && pwd)"
-if [ -x "$prefix/bin/python" ]; then py="$prefix/bin/python"; else py=python3; fi
-exec "$py" -m {package}.nodes.{module} "$@"
-"""
-
-
-def write_shims() -> list[str]:
-    shim_dir = Path("build") / "shims"
-    shim_dir.mkdir(parents=True, exist_ok=True)
-    paths = []
-    for exe, module in EXECUTABLES.items():
-        path = shim_dir / exe
-        path.write_text(SHIM.format(package=PACKAGE, module=module))
-        path.chmod(0o755)
-        paths.append(str(path))
-    return paths
+# ros2 run improper_ros <exe>  ->  scripts/<exe>  ->  python -m improper_ros.nodes.<exe>_node
+EXECUTABLES = ("mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay")
 
 
 setup(
@@ -54,7 +27,7 @@ setup(
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
         (f"share/{PACKAGE}/urdf", glob("urdf/*.urdf")),
-        (f"lib/{PACKAGE}", write_shims()),
+        (f"lib/{PACKAGE}", [f"scripts/{exe}" for exe in EXECUTABLES]),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

@@ -33,7 +33,7 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 class MixerLifecycle(ManagedEntity):
     """The mixer node's managed entity: gates forwarding and learning by lifecycle state.
 
-    Needs from the node: `core` (MixerCore), `save_checkpoint()` and a `fallback_controller`
+    Needs from the node: `core` (MixerCore), `save_checkpoint()` and the `checkpoint_path`
     parameter.
     """
 
@@ -81,6 +81,14 @@ class MixerLifecycle(ManagedEntity):
         if not self.active and any(p.name == "inactive_fallback" for p in parameters):
             self._suspend()
 
+    def _checkpoint(self) -> str:
+        """Write the checkpoint; what happened, for the log."""
+        if self.node.save_checkpoint():
+            return f"checkpoint written to {self.node.get_parameter('checkpoint_path').value}"
+        if not self.node.get_parameter("checkpoint_path").value:
+            return "no checkpoint_path, nothing written"
+        return "nothing learned yet, no checkpoint written"
+
     def _enter(self, state: str, message: str) -> TransitionCallbackReturn:
         self.state = state
         self.node.get_logger().info(f"{state}: {message}")
@@ -100,15 +108,12 @@ class MixerLifecycle(ManagedEntity):
 
     def on_cleanup(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._suspend()
-        saved = self.node.save_checkpoint()
-        return self._enter("unconfigured", "checkpoint written" if saved else "cleaned up (no checkpoint_path)")
+        return self._enter("unconfigured", self._checkpoint())
 
     def on_shutdown(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._suspend()
-        saved = self.node.save_checkpoint()
-        return self._enter("finalized", "checkpoint written" if saved else "shut down (no checkpoint_path)")
+        return self._enter("finalized", self._checkpoint())
 
     def on_error(self, state: LifecycleState) -> TransitionCallbackReturn:
         self._suspend()
-        self.node.save_checkpoint()
-        return self._enter("unconfigured", "recovered from an error in a transition")
+        return self._enter("unconfigured", f"recovered from an error in a transition; {self._checkpoint()}")

@@ -43,7 +43,6 @@ def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
     try:
         node = rclpy.create_node("listener", context=context)
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-        node.create_publisher(Float64, "command", qos)  # the sim starts once someone could command
         repeat_pub = node.create_publisher(JointState, "state", qos)
         states: list[JointState] = []
         answers: list[float] = []
@@ -52,6 +51,11 @@ def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
         executor = rclpy.executors.SingleThreadedExecutor(context=context)
         executor.add_node(node)
         deadline = time.monotonic() + 30.0
+        # the sim starts once someone could command: only after we hear the controller, or its first
+        # answers can go out before discovery has matched us (seen: 2.5 s of answers to nobody)
+        while node.count_publishers("controllers/k/command") < 1 and time.monotonic() < deadline:
+            executor.spin_once(timeout_sec=0.05)
+        node.create_publisher(Float64, "command", qos)
         while len(states) < 4 and time.monotonic() < deadline:
             assert all(p.poll() is None for p in processes), "a node process died"
             executor.spin_once(timeout_sec=0.05)

@@ -20,11 +20,11 @@ from typing import NoReturn, TypeVar
 
 import rclpy
 from rclpy._rclpy_pybind11 import RCLError
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import InvalidParameterTypeException, InvalidParameterValueException
 
 T = TypeVar("T")
 # what a node's constructor raises for a bad value (a programming error still gives a traceback)
-STARTUP_ERRORS = (ValueError, ParameterException)
+STARTUP_ERRORS = (ValueError, InvalidParameterTypeException, InvalidParameterValueException)
 # "Couldn't parse <kind>: '<argument>'. Error: <reason>" -> what that kind of argument allows
 _ARGUMENT_KINDS = {
     "params file": "a readable ROS 2 parameter file (YAML, node_name: ros__parameters: name: value; "

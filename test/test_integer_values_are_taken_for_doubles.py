@@ -96,3 +96,38 @@ def test_every_node_with_doubles_takes_integers_from_a_params_file(ros_domain_id
             assert got == value and all(isinstance(v, float) for v in (got if isinstance(got, list) else [got])), (
                 f"{make_node.__name__}.{name} = {values[name]!r}"
             )
+
+
+def test_a_node_written_later_gets_the_same_treatment_for_free(ros_domain_id: int) -> None:
+    """Any CheckedParameters node, with a parameter declared the plain rclpy way (as a new node or a
+    new mixer parameter would be): an integer is taken for its double, a bad value names it."""
+    from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+    from rclpy.node import Node
+    from rclpy.parameter import Parameter
+
+    from improper_ros.nodes.checked_parameters import CheckedParameters, StartupParameterError
+
+    class LaterNode(CheckedParameters, Node):
+        def __init__(self) -> None:
+            super().__init__("later_node")
+            self.declare_parameter("later_gain", 0.5, ParameterDescriptor(
+                description="a parameter nobody has written yet",
+                floating_point_range=[FloatingPointRange(from_value=0.0, to_value=10.0)]))
+
+    rclpy.init(args=["--ros-args", "-p", "later_gain:=2"])
+    try:
+        node = LaterNode()
+        assert node.get_parameter("later_gain").value == 2.0
+        result = node.set_parameters([Parameter("later_gain", value=3)])[0]
+        assert result.successful and node.get_parameter("later_gain").value == 3.0
+        assert not node.set_parameters([Parameter("later_gain", value=11)])[0].successful
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    rclpy.init(args=["--ros-args", "-p", "later_gain:=11"])
+    try:
+        with pytest.raises(StartupParameterError) as error:
+            LaterNode()
+    finally:
+        rclpy.try_shutdown()
+    assert str(error.value) == "later_node: parameter later_gain = 11.0 is not allowed; allowed: a number in [0, 10]"

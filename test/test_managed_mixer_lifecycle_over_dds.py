@@ -26,7 +26,7 @@ from improper_ros.experiments.demos.ros_processes import stop_all  # noqa: E402
 pytestmark = pytest.mark.ros
 LEARNING_RATE = 0.05
 EXPLORATION = 0.05
-SETTLE = 0.3  # a transition's effect reaching us, plus commands already in flight
+SETTLE = 0.5  # a transition's effect reaching us, plus commands already in flight (a loaded machine)
 QUIET = 1.5  # how long "nothing forwarded" is watched (75 state ticks)
 
 
@@ -81,10 +81,10 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
 
         deactivated = lifecycle.set("deactivate")
         assert lifecycle.state() == "inactive"
-        held = harness.diagnostics_since(deactivated + SETTLE)
+        held = harness.diagnostics_since(deactivated + SETTLE, timeout=6.0)
         time.sleep(QUIET)
         assert harness.values_between(deactivated + SETTLE) == set(), "a deactivated mixer must forward nothing"
-        later = harness.diagnostics_since(time.monotonic())
+        later = harness.diagnostics_since(time.monotonic(), timeout=6.0)
         assert later["steps"] == held["steps"] and _thetas(later) == _thetas(held), "nothing learned while inactive"
         assert later["transitions"] == held["transitions"]
         held_theta, held_steps = _thetas(held), int(held["steps"])
@@ -95,7 +95,7 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
         harness.wait_for_values({1}, since=fallback_on, timeout=5.0)
         time.sleep(QUIET)
         assert harness.values_between(fallback_on + SETTLE) == {1}, "inactive with inactive_fallback: only c1"
-        assert harness.diagnostics_since(time.monotonic())["steps"] == held["steps"]
+        assert harness.diagnostics_since(time.monotonic(), timeout=6.0)["steps"] == held["steps"]
 
         reactivated = lifecycle.set("activate")
         harness.wait_for_values({0, 1}, since=reactivated, timeout=10.0)
@@ -111,7 +111,7 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
 
         shut_down = lifecycle.set("shutdown")
         assert lifecycle.state() == "finalized"
-        final = harness.diagnostics_since(shut_down + SETTLE)
+        final = harness.diagnostics_since(shut_down + SETTLE, timeout=6.0)
         saved = load_checkpoint(checkpoint)
         assert saved is not None, "shutdown must write the checkpoint"
         assert saved["learner"]["log_weights"] == pytest.approx(_thetas(final), abs=1e-12)

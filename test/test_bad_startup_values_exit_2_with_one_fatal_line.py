@@ -56,8 +56,8 @@ CASES = [
     # values only the node can judge
     ("mixer_node", ["-p", "algorithm:=bogus"], ["algorithm", "bogus", "nac, ac, spge, exp3, fixed"]),
     ("mixer_node", ["-p", "tick:=sometimes"], ["tick", "sometimes", "state, timer"]),
-    ("mixer_node", ["-p", "features:=bogus"], ["features", "bogus", "identity, scaled, quadratic, bias"]),
-    ("mixer_node", ["-p", "feature_scale:=0.0"], ["feature_scale", "0.0", "positive"]),
+    ("mixer_node", ["-p", "features:=bogus"], ["features", "bogus", "scaled, quadratic, bias"]),
+    ("mixer_node", ["-p", "feature_scale:=0.0"], ["feature_scale", "0.0", "[1e-09, 1e+09]"]),
     ("queue_sim_node", ["-p", "network:=bogus"], ["network", "'bogus'", "two_queue, path4"]),
     ("queue_sim_node", ["-p", "rates:=[1.5, 0.4]"], ["rates", "1.5", "[0, 1]"]),
     ("queue_controller_node", ["-p", "policy:=bogus"], ["policy", "'bogus'", "lqf, max_weight, mer"]),

@@ -25,6 +25,8 @@ Safety rules, per DESIGN.md:
   the safe reading of a dead-man switch that has not checked in. With lock_timeout = 0 locks
   never time out and a lock never heard is released. While any lock is
   engaged only the fallback is forwarded (or nothing) and nothing is learned.
+  A suspended mixer (`suspended`: a managed node that is not active) acts as
+  if a lock were engaged; "silent" forwards not even the fallback.
 - Learning happens only from ticks whose command was sampled from pi; a
   fallback or locked tick still consumes its reward (pairing.py), so pairing
   stays in step.
@@ -145,6 +147,7 @@ class MixerCore:
         self.lockstep = lockstep
         self.locks = LockSet(locks, lock_timeout)
         self._locked = False  # as of the latest tick
+        self.suspended: str | None = None  # None: running; "fallback" or "silent" (see the module docstring)
         self._last_arrival: float | None = None
         self._previous_arrival: float | None = None
         self.tick = -1
@@ -190,7 +193,7 @@ class MixerCore:
         return mask
 
     def locked(self, now: float) -> bool:
-        return self.locks.any_engaged(now)
+        return self.suspended is not None or self.locks.any_engaged(now)
 
     # --- inputs -------------------------------------------------------------
     def on_command(self, name: str, command: Any, now: float) -> Decision | None:
@@ -334,7 +337,7 @@ class MixerCore:
         return mask
 
     def _fall_back(self, now: float) -> Decision | None:
-        if self.fallback_controller:
+        if self.fallback_controller and self.suspended != "silent":
             index = self.controllers.index(self.fallback_controller)
             latest = self.buffers[index].latest()
             if latest is not None and self.is_fresh(index, now):
@@ -358,7 +361,8 @@ class MixerCore:
         return decision
 
     def _learn(self, transitions: list) -> int:
-        if not self.learning_enabled or self._locked:
+        # suspended: not even a transition of the last active tick, so a checkpoint taken now stays the last word
+        if not self.learning_enabled or self._locked or self.suspended is not None:
             self.counters.unlearned += len(transitions)
             return 0
         for t in transitions:

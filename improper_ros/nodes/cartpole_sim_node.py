@@ -31,6 +31,8 @@ from typing import Any
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+from rclpy.clock import Clock as SteadyClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -38,7 +40,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64
 from std_srvs.srv import Trigger
 
-from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+from improper_ros.envs.cartpole_urdf import URDF_FILES, find_urdf
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
@@ -51,10 +54,25 @@ def _float_range(low: float, high: float) -> list[FloatingPointRange]:
     return [FloatingPointRange(from_value=low, to_value=high, step=0.0)]
 
 
-class CartpoleSimNode(Node):
+def _urdf_problem(value: str) -> str | None:
+    try:
+        find_urdf(value)
+    except FileNotFoundError:
+        return "no bundled URDF of that name and no such file"
+    return None
+
+
+def _q_diag_problem(value: list[float]) -> str | None:
+    return None if len(value) == 4 and min(value) >= 0.0 else "not 4 non-negative numbers"
+
+
+class CartpoleSimNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("cartpole_sim")
-        self._declare("urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path")
+        self._declare(
+            "urdf", "gym", "gym (l=0.5 m), paper (l=1 m) or a URDF file path",
+            check=_urdf_problem, constraints=f"{', '.join(URDF_FILES)} or the path of an existing URDF file",
+        )
         self._declare("dt", 0.02, "seconds of simulated time per command", _float_range(1e-4, 1.0))
         self._declare(
             "substeps", 5, "physics steps per dt", integer_range=[IntegerRange(from_value=1, to_value=100, step=1)]
@@ -74,7 +92,10 @@ class CartpoleSimNode(Node):
         self._declare(
             "process_noise_std", 0.0, "N(0, std^2) added to both velocities per step", _float_range(0.0, 10.0)
         )
-        self._declare("q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)")
+        self._declare(
+            "q_diag", [1.0, 1.0, 10.0, 1.0], "diagonal of Q in -(x^T Q x + R u^2)",
+            check=_q_diag_problem, constraints="4 non-negative numbers",
+        )
         self._declare("r", 0.1, "R in -(x^T Q x + R u^2)", _float_range(0.0, 1e6))
         self._declare(
             "seed",
@@ -97,6 +118,9 @@ class CartpoleSimNode(Node):
         )
         self._declare("exit_when_done", True, "exit the process once stop_after steps are done")
 
+        # imported once the parameters passed: pybullet prints its build banner on import
+        from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
+
         p = self._value
         force_limit = p("force_limit")
         config = CartpoleConfig(
@@ -114,8 +138,6 @@ class CartpoleSimNode(Node):
             gui=p("gui"),
         )
         q_diag = np.asarray(p("q_diag"), dtype=float)
-        if q_diag.shape != (4,):
-            raise ValueError(f"q_diag needs 4 entries, got {q_diag.tolist()}")
         self.env = CartpoleEnv(config, q=np.diag(q_diag), r=p("r"), seed=p("seed"))
         self.total_steps = 0
         self.episodes = 0
@@ -142,7 +164,9 @@ class CartpoleSimNode(Node):
         # re-filled for every step instead of rebuilt
         self.state_msg = JointState(name=["x", "theta"])
         self.clock_msg, self.reward_msg, self.done_msg = Clock(), Float64(), Bool()
-        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, callback_group=hot_path)
+        # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
+        self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, callback_group=hot_path, clock=self.steady)
 
     def _declare(self, name: str, default: Any, description: str, *ranges: Any, **keyword_ranges: Any) -> None:
         # every simulator parameter needs a restart to take effect
@@ -178,6 +202,12 @@ class CartpoleSimNode(Node):
                 self.started = True
                 self.get_logger().info(f"starting: {listening} state subscribers, {commanders} commanders")
                 self._publish_state()
+            else:
+                self.get_logger().info(
+                    f"waiting for {max(wanted, 1)} state subscribers (have {listening}) and a command publisher "
+                    f"(have {commanders}); min_subscribers sets how many",
+                    throttle_duration_sec=2.0,
+                )
             return
         if time.monotonic() - self.last_publish > self.kick_period:
             # a new stamp: to every listener this is a new state, answered once
@@ -213,7 +243,7 @@ class CartpoleSimNode(Node):
             self.get_logger().info(f"finished {self.total_steps} steps, {self.episodes} episodes ended")
             # the last state a little later, so its listeners surely have the last reward and done
             # first: whatever they log when it arrives then covers every step
-            self._final_timer = self.create_timer(0.2, self._publish_final_state)
+            self._final_timer = self.create_timer(0.2, self._publish_final_state, clock=self.steady)
             return
         self._publish_state()
 

@@ -29,6 +29,7 @@ from rclpy.node import Node
 
 from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
+from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
 from improper_ros.nodes.learner_parameters import LIVE_FIELDS, acil_settings, declare_learner_parameters
 
@@ -37,6 +38,9 @@ LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_ex
 POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
 COUNT = [IntegerRange(from_value=1, to_value=100000)]
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
+# (0, 1]: the descriptor holds [0, 1], validate_changes refuses the 0
+FRACTION = [FloatingPointRange(from_value=0.0, to_value=1.0)]
+TICKS = ("state", "timer")
 # a name that can be one token of a ROS topic name (controllers/<name>/command)
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
 _TOPIC = re.compile(r"^[~/]?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
@@ -60,8 +64,7 @@ def declare_mixer_parameters(node: Node) -> None:
     d(
         "exp3_exploration",
         0.05,
-        _descriptor("EXP3 uniform exploration in (0, 1]", floating_point_range=[FloatingPointRange(
-            from_value=0.0, to_value=1.0)]),
+        _descriptor("EXP3 uniform exploration in (0, 1]", floating_point_range=FRACTION),
     )
     d("theta_init", [0.0], _descriptor("initial theta, one per controller ([0.0] = uniform)"))
     d("learning_enabled", True, _descriptor("false freezes theta (still mixes)"))
@@ -89,7 +92,15 @@ def declare_mixer_parameters(node: Node) -> None:
             floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
         ),
     )
-    d("tick", "state", _descriptor("state: one tick per state message (lock-step); timer: rate_hz", read_only=True))
+    d(
+        "tick",
+        "state",
+        _descriptor(
+            "state: one tick per state message (lock-step); timer: rate_hz",
+            read_only=True,
+            additional_constraints=f"one of {', '.join(TICKS)}",
+        ),
+    )
     d(
         "rate_hz",
         50.0,
@@ -98,6 +109,11 @@ def declare_mixer_parameters(node: Node) -> None:
             read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)],
         ),
+    )
+    d(
+        "state_timeout",
+        1.0,
+        _descriptor("seconds without a valid state before /diagnostics warn 'no state'", floating_point_range=SECONDS),
     )
     d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
     d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
@@ -188,6 +204,9 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     fallback = merged["fallback_controller"]
     if fallback and fallback not in controllers:
         raise ValueError(f"fallback_controller {fallback!r} is not one of {controllers}")
+    if merged["tick"] not in TICKS:
+        raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
+    make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")

@@ -11,6 +11,8 @@ from __future__ import annotations
 import time
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.clock import Clock as SteadyClock
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
@@ -18,21 +20,19 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
+from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.parameter_declaration import declare
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class QueueSimNode(Node):
+class QueueSimNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("queue_sim")
         d = self.declare_parameter
-        d(
-            "network",
-            "two_queue",
-            ParameterDescriptor(description=f"conflict graph: {', '.join(NETWORKS)}", read_only=True),
-        )
+        declare(self, "network", "two_queue", "conflict graph", read_only=True, choices=list(NETWORKS))
         d("rates", [0.4, 0.4], ParameterDescriptor(description="Bernoulli arrival rate per queue", read_only=True))
         d(
             "switch_at",
@@ -102,7 +102,9 @@ class QueueSimNode(Node):
         self.finished = False
         self.resends = 0
         self.last_publish = time.monotonic()
-        self.create_timer(0.05, self._watchdog, callback_group=hot_path)
+        # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
+        self.create_timer(0.05, self._watchdog, callback_group=hot_path,
+                          clock=SteadyClock(clock_type=ClockType.STEADY_TIME))
 
     def _stamp(self) -> None:
         # Slot k is stamped (k + 1) slots (a zero stamp reads as "no stamp" downstream), plus 1 ns per

@@ -71,6 +71,11 @@ def _api_problem(version: str | None) -> str | None:
     return f"rclpy {version} lacks {', '.join(missing)}" if missing else None
 
 
+def parameter_overrides(node: Any) -> dict:
+    """The --params-file / -p overrides rclpy keeps for declare_parameter to read (a private dict, mutable)."""
+    return node._parameter_overrides
+
+
 def plain_executor_forced() -> bool:
     """IMPROPER_ROS_EXECUTOR=plain: the user (or a test) turned the lean loop off."""
     return os.environ.get(FORCE_PLAIN, "") == "plain"

@@ -1,4 +1,5 @@
-"""MixerCore without ROS: per-controller timeouts, locks, fallback pairing and run-time controller changes."""
+"""MixerCore without ROS: per-controller timeouts, the arbitration gate (overrides, locks) and pairing under it,
+run-time controller changes."""
 
 from __future__ import annotations
 
@@ -6,6 +7,7 @@ import numpy as np
 import pytest
 
 from improper_ros.core.acil import ACIL, ACILConfig
+from improper_ros.core.arbitration import Hold
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.mixer_core import MixerCore, carry_over_theta
 
@@ -48,37 +50,78 @@ def test_stale_controller_is_sampled_never_and_renormalised_probabilities_are_le
     assert core.learner.seen == [(1, -1.0, [0.0, 1.0])]
 
 
-def test_lock_never_heard_is_engaged_with_a_timeout_and_released_without() -> None:
-    core = timer_core(locks=["estop"], lock_timeout=0.2, fallback_controller="a")
-    core.on_command("a", "A", 0.0)
-    core.on_command("b", "B", 0.0)
-    assert core.on_timer(STATE, 0.1).fallback
-    core.on_lock("estop", False, 0.1)
-    assert not core.locked(0.25) and core.locked(0.31), "silent past lock_timeout: engaged"
-    core.on_lock("estop", True, 0.3)
-    assert core.locked(0.3)
-    untimed = timer_core(locks=["estop"], lock_timeout=0.0)
-    assert not untimed.locked(100.0)
+class Gate:
+    """A stand-in for the arbitration: holds the mixture off while `hold` is set."""
+
+    def __init__(self) -> None:
+        self.hold: Hold | None = None
+
+    def __call__(self, now: float) -> Hold | None:
+        return self.hold
 
 
-def test_locked_and_fallback_ticks_consume_their_reward_and_teach_nothing() -> None:
-    core = MixerCore(
-        ["a", "b"], Recording([0.5, 0.5], 2), command_timeout=1e9, locks=["estop"], fallback_controller="a"
-    )
-    core.on_lock("estop", True, 0.0)
+def test_held_ticks_forward_nothing_and_override_steps_teach_nothing() -> None:
+    gate = Gate()
+    core = MixerCore(["a", "b"], Recording([0.5, 0.5], 2), command_timeout=1e9, gate=gate)
+    gate.hold = Hold("overridden", "teleop")
     core.on_command("a", 0, 0.0)
     core.on_command("b", 1, 0.0)
-    assert core.on_state(np.array([0.0]), 0.0, stamp=1).fallback
-    core.on_lock("estop", False, 0.0)
-    core.on_command("a", 0, 0.0)
-    core.on_command("b", 1, 0.0)
-    chosen = core.on_state(np.array([1.0]), 0.0, stamp=2)
-    assert not chosen.fallback
-    core.on_reward(-100.0)  # the locked tick's reward, late: must not slide onto tick 2
+    assert core.on_state(np.array([0.0]), 0.0, stamp=1) is None, "overridden: the mixture forwards nothing"
+    core.on_override_forward(0.0)  # the node forwarded teleop's message: the simulator steps on it
+    assert core.poll(0.1) is None, "still held"
+    gate.hold = None
+    core.on_command("a", 0, 0.1)
+    core.on_command("b", 1, 0.1)
+    chosen = core.on_state(np.array([1.0]), 0.1, stamp=2)
+    assert chosen is not None
+    core.on_reward(-100.0)  # the override step's reward, late: must not slide onto tick 2
     core.on_reward(-2.0)
-    core.on_state(np.array([2.0]), 0.0, stamp=3)
+    core.on_state(np.array([2.0]), 0.2, stamp=3)
     assert [(c, r) for c, r, _ in core.learner.seen] == [(chosen.controller, -2.0)]
     assert core.assembler.discarded == 1
+    assert core.counters.overridden_ticks == 1 and core.counters.override_steps == 1
+
+
+def test_a_tick_left_unanswered_by_the_hold_is_decided_when_the_hold_ends() -> None:
+    gate = Gate()
+    gate.hold = Hold("masked", "estop")
+    core = MixerCore(["a", "b"], Recording([0.5, 0.5], 2), command_timeout=1e9, gate=gate)
+    core.on_command("a", 0, 0.0)
+    core.on_command("b", 1, 0.0)
+    assert core.on_state(np.array([0.0]), 0.0, stamp=1) is None
+    assert core.counters.masked_ticks == 1 and str(core.held) == "masked by estop"
+    gate.hold = None
+    resumed = core.poll(0.5)
+    assert resumed is not None and resumed.tick == 0, "lock-step would stall without this decision"
+    assert core.poll(0.6) is None, "decided once"
+
+
+def test_nothing_is_learned_while_held_even_from_earlier_ticks() -> None:
+    gate = Gate()
+    core = MixerCore(["a", "b"], Recording([0.5, 0.5], 2), command_timeout=1e9, gate=gate)
+    core.on_command("a", 0, 0.0)
+    core.on_command("b", 1, 0.0)
+    assert core.on_state(np.array([0.0]), 0.0, stamp=1) is not None
+    core.on_reward(-1.0)
+    gate.hold = Hold("overridden", "teleop")
+    core.on_override_forward(0.0)
+    core.on_state(np.array([1.0]), 0.1, stamp=2)  # completes tick 0's transition: held, so not learned
+    assert core.learner.seen == [] and core.counters.unlearned == 1
+
+
+def test_timer_ticks_held_consume_their_reward() -> None:
+    gate = Gate()
+    core = timer_core(gate=gate)
+    core.on_command("a", "A", 0.0)
+    core.on_command("b", "B", 0.0)
+    gate.hold = Hold("overridden", "joy")
+    assert core.on_timer(STATE, 0.1) is None
+    gate.hold = None
+    decision = core.on_timer(STATE, 0.2)
+    core.on_reward(-9.0)  # the held tick's
+    core.on_reward(-1.0)
+    core.on_timer(STATE, 0.3)
+    assert [(c, r) for c, r, _ in core.learner.seen] == [(decision.controller, -1.0)]
 
 
 def test_carry_over_keeps_kept_weights_and_starts_newcomers_at_their_mean() -> None:

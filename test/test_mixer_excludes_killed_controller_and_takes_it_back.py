@@ -1,6 +1,6 @@
 """kill -9 one of three controllers mid-run: it is excluded within command_timeout + one tick,
 no command of it is forwarded after that, and it is mixed in again once it is restarted.
-With every controller dead the mixer goes silent (the fallback is dead too) and keeps running;
+With every controller dead the mixer goes silent and keeps running;
 that mixer is given no message types and discovers them from the graph.
 
 Each controller publishes a distinct constant, so the forwarded value names its source.
@@ -69,7 +69,6 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         {
             "controllers": "[c0,c1]",
             "command_timeout": str(TIMEOUT),
-            "fallback_controller": "c0",
             "command_type": "''",
             "state_type": "''",
         },

@@ -23,7 +23,9 @@ INVALID = [
     ("algorithm", "sarsa"),
     ("fixed_probabilities", [0.5, 0.6, 0.1]),
     ("fixed_probabilities", [0.5, 0.5]),
-    ("fallback_controller", "nobody"),
+    ("mixture_priority", 0),  # twist_mux's priority 0 never wins
+    ("mixture_priority", 256),
+    ("hold_ticks", 5),  # read-only: the learner's discount depends on it
     ("command_limits", [1.0, -1.0]),
     ("controllers", ["c0", "c0"]),
     ("controller_timeouts", ["c9:1.0"]),

@@ -14,20 +14,24 @@ Safety rules, per DESIGN.md:
   its deadline while chosen is stale until it speaks again. A stale controller
   rejoins as soon as it publishes again.
 - Only fresh controllers are sampled, from pi renormalised over them, and the
-  learner is told those probabilities. With none fresh the fallback
-  controller's command is used if it is fresh, else nothing is published. A
-  stale command is never forwarded (`stale_forwarded` counts violations of
-  that guard and must stay 0).
-- Locks (as in twist_mux). A lock is engaged while its last message was true,
-  or while it has been silent for longer than `lock_timeout` (when positive).
-  With a positive lock_timeout a lock never heard is engaged from the start
-  until its publisher speaks (as in twist_mux, whose lock stamps start at 0):
-  the safe reading of a dead-man switch that has not checked in. With lock_timeout = 0 locks
-  never time out and a lock never heard is released. While any lock is
-  engaged only the fallback is forwarded (or nothing) and nothing is learned.
+  learner is told those probabilities. With none fresh nothing is published
+  (a fallback is a twist_mux input below the mixture: it wins while the
+  mixture has nothing fresh). A stale command is never forwarded
+  (`stale_forwarded` counts violations of that guard and must stay 0).
+- Arbitration (twist_mux's priorities and locks, core/arbitration.py) is the
+  `gate`: asked at every decision, it says whether the mixture may forward
+  now or who holds it off (an override input that wins, or a lock that masks
+  the mixture). A held tick forwards nothing from the mixture, and nothing
+  reaches the learner while held. The node forwards
+  the override's own messages and reports each (`on_override_forward`): in
+  lock-step every forwarded command is one simulator step whose reward is
+  consumed unlearned; when the hold ends the unanswered tick is decided at the
+  next `poll`, so the loop resumes.
 - Learning happens only from ticks whose command was sampled from pi; a
-  fallback or locked tick still consumes its reward (pairing.py), so pairing
-  stays in step.
+  held tick still consumes its reward (pairing.py), so pairing stays in step.
+- Dwell (`hold_ticks` k): a sampled controller is kept for k consecutive
+  ticks while it stays fresh; the learner sees one transition per k-tick
+  decision (core/decision_chain.py). k = 1 samples every tick.
 """
 
 from __future__ import annotations
@@ -38,6 +42,8 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.core.arbitration import Hold
+from improper_ros.core.decision_chain import DecisionChain
 from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import restricted_probabilities, sample
 from improper_ros.core.pairing import CommandBuffer, TransitionAssembler
@@ -49,53 +55,32 @@ class Decision:
     controller: int  # index into controllers
     probs_used: np.ndarray
     command: Any
-    fallback: bool = False
 
 
 @dataclass
 class MixerCounters:
     ticks: int = 0
     forwarded: int = 0
-    fallbacks: int = 0
     silent_ticks: int = 0  # nothing fresh to forward
-    transitions: int = 0
-    locked_ticks: int = 0
+    transitions: int = 0  # handed to the learner (decisions, with hold_ticks > 1)
+    overridden_ticks: int = 0  # ticks an override input won over the mixture
+    masked_ticks: int = 0  # ticks a lock masked the mixture
+    override_steps: int = 0  # override (and zero) commands forwarded: never learned from
+    switches: int = 0  # forwarded controller differs from the previous forwarded one
     stale_forwarded: int = 0  # a stale command about to be forwarded and stopped: must stay 0
-    unlearned: int = 0  # transitions completed while learning was disabled or a lock engaged
+    unlearned: int = 0  # transitions completed while learning was disabled or the mixture held off
     stale_ticks: dict[str, int] = field(default_factory=dict)  # per controller: ticks it was excluded
 
 
-class LockSet:
-    """twist_mux-style locks: engaged when true, or silent for longer than `timeout` (> 0)."""
+@dataclass
+class Dwell:
+    """The decision being held: its controller, the probabilities it was drawn from, its ticks so far."""
 
-    def __init__(self, names: Sequence[str], timeout: float) -> None:
-        self.timeout = timeout
-        self._value: dict[str, bool] = {name: False for name in names}
-        self._heard: dict[str, float | None] = {name: None for name in names}
-
-    @property
-    def names(self) -> list[str]:
-        return list(self._value)
-
-    def on_lock(self, name: str, engaged: bool, now: float) -> None:
-        self._value[name] = engaged
-        self._heard[name] = now
-
-    def last_message(self, name: str) -> tuple[bool, float] | None:
-        """(value, time heard) of the newest message on lock `name`, None if never heard."""
-        heard = self._heard.get(name)
-        return None if heard is None else (self._value[name], heard)
-
-    def engaged(self, name: str, now: float) -> bool:
-        if self._value[name]:
-            return True
-        if self.timeout <= 0:
-            return False
-        heard = self._heard[name]
-        return heard is None or now - heard > self.timeout
-
-    def any_engaged(self, now: float) -> bool:
-        return any(self.engaged(name, now) for name in self._value)
+    controller: int
+    probs: np.ndarray
+    number: int
+    start_tick: int
+    ticks: int = 0
 
 
 def theta_of(learner: Learner) -> np.ndarray:
@@ -127,32 +112,40 @@ class MixerCore:
         learner: Learner | None,
         seed: int = 0,
         command_timeout: float = 0.5,
-        fallback_controller: str = "",
         learning_enabled: bool = True,
         now: float = 0.0,
         state_dim: int = 0,
         lockstep: bool = True,
         episodic: bool = False,
         controller_timeouts: Mapping[str, float] | None = None,
-        locks: Sequence[str] = (),
-        lock_timeout: float = 0.0,
+        gate: Callable[[float], Hold | None] | None = None,
+        hold_ticks: int = 1,
+        discount: float = 0.9,
     ) -> None:
-        self._check_controllers(controllers, fallback_controller)
+        self._check_controllers(controllers)
         self.controllers = list(controllers)
         self.state_dim = state_dim
         self.learner = learner
         self.rng = np.random.default_rng(seed)
         self.command_timeout = command_timeout
         self.controller_timeouts: dict[str, float] = dict(controller_timeouts or {})
-        self.fallback_controller = fallback_controller
         self.learning_enabled = learning_enabled
         self.buffers = [CommandBuffer() for _ in controllers]
         self.assembler = TransitionAssembler(uses_done=episodic)
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
-        self.locks = LockSet(locks, lock_timeout)
-        self._locked = False  # as of the latest tick
+        self.gate = gate
+        self._held: Hold | None = None  # as of the latest tick, or since an override was forwarded
+        # lock-step: commands forwarded (the mixture's and overrides'); the simulator steps once per command,
+        # so state number `tick` already has a command on its way when more than `tick` went out
+        self._commands_out = 0
+        self.hold_ticks = hold_ticks
+        self.chain = DecisionChain(hold_ticks, discount)
+        self._dwell: Dwell | None = None
+        self._decisions_started = 0
+        self._decision_of_tick: dict[int, tuple[int, int]] = {}  # tick -> (decision number, position)
+        self._last_forwarded: int | None = None
         self._last_arrival: float | None = None
         self._previous_arrival: float | None = None
         self.tick = -1
@@ -162,15 +155,13 @@ class MixerCore:
         self.last_decision: Decision | None = None
 
     @staticmethod
-    def _check_controllers(controllers: Sequence[str], fallback_controller: str) -> None:
+    def _check_controllers(controllers: Sequence[str]) -> None:
         if not controllers:
             raise ValueError("at least one controller is needed")
         if len(set(controllers)) != len(controllers):
             raise ValueError(f"controller names must be unique: {list(controllers)}")
         if not all(controllers):
             raise ValueError("controller names must not be empty")
-        if fallback_controller and fallback_controller not in controllers:
-            raise ValueError(f"fallback_controller {fallback_controller!r} is not one of {list(controllers)}")
 
     # --- freshness ----------------------------------------------------------
     def timeout(self, index: int) -> float:
@@ -197,26 +188,51 @@ class MixerCore:
                 self.buffers[i].forget()
         return mask
 
-    def locked(self, now: float) -> bool:
-        return self.locks.any_engaged(now)
+    def hold(self, now: float) -> Hold | None:
+        """Who holds the mixture off now (None: it may forward)."""
+        return None if self.gate is None else self.gate(now)
+
+    @property
+    def held(self) -> Hold | None:
+        return self._held
+
+    def has_fresh_controller(self, now: float) -> bool:
+        """Whether the mixture has a command it could forward: the mixture input's freshness."""
+        return any(
+            self.is_fresh(i, now) and (self.lockstep or self.buffers[i].latest() is not None)
+            for i in range(len(self.controllers))
+        )
 
     # --- inputs -------------------------------------------------------------
     def on_command(self, name: str, command: Any, now: float) -> Decision | None:
         """A command from controller `name`; may complete a tick waiting for it."""
         index = self.controllers.index(name)  # ValueError for unknown names: caller reports
-        self.buffers[index].add(command, max(self.tick, 0), now)
+        # the newest state that can exist: the simulator may have stepped on overrides the mixer has not seen
+        self.buffers[index].add(command, max(self.tick, self._commands_out - 1, 0), now)
         if self._waiting is not None and self._waiting[1] == index:
             tick, _, probs, _ = self._waiting
-            if self.locked(now):
+            held = self.hold(now)
+            if held is not None:
                 self._waiting = None
-                return self._fall_back(now)
+                self._held = held
+                return None
             answer = self.buffers[index].answer_for(tick)
             if answer is not None:
                 return self._forward(tick, index, probs, answer, now)
         return None
 
-    def on_lock(self, name: str, engaged: bool, now: float) -> None:
-        self.locks.on_lock(name, engaged, now)
+    def on_override_forward(self, now: float) -> None:
+        """The node forwarded an override input's message (or a zero command) instead of the mixture."""
+        self._waiting = None
+        self._dwell = None
+        held = self.hold(now)
+        if held is not None:
+            self._held = held
+        self.counters.override_steps += 1
+        if self.lockstep and self.tick >= 0:
+            # the simulator steps on it: one reward to consume, never to learn from
+            self.assembler.on_unlearned_step()
+            self._commands_out += 1
 
     def on_reward(self, reward: float) -> int:
         """A reward; returns how many transitions it completed (and taught)."""
@@ -234,7 +250,10 @@ class MixerCore:
         made for it is forwarded again, or, if none could be made, made now.
         """
         if stamp is not None and stamp == self._stamp:
+            # the simulator holds no command for this state, whatever went out before
+            self._commands_out = self.tick
             if self.last_decision is not None and self.last_decision.tick == self.tick:
+                self._commands_out += 1
                 return self.last_decision
             if self._waiting is not None:
                 return None
@@ -242,13 +261,15 @@ class MixerCore:
             self._stamp = stamp
             self._previous_arrival, self._last_arrival = self._last_arrival, now
             self._open_tick(state, now)
-        if self._locked:
-            return self._fall_back(now)
+        if self._held is not None or self._commands_out > self.tick:
+            return None  # held off, or an override forwarded after the previous state will step this one
+        return self._decide_lockstep(now)
+
+    def _decide_lockstep(self, now: float) -> Decision | None:
         mask = self._tick_mask(now)
         if not mask.any():
-            return self._fall_back(now)
-        probs = restricted_probabilities(self.learner.probabilities(), mask)
-        index = sample(probs, self.rng.random())
+            return self._silent()
+        index, probs = self._choose(mask)
         answer = self.buffers[index].answer_for(self.tick)
         if answer is not None:
             return self._forward(self.tick, index, probs, answer, now)
@@ -258,28 +279,31 @@ class MixerCore:
     def on_timer(self, state: np.ndarray, now: float) -> Decision | None:
         """Timer tick: zero-order hold of the latest state; forward the latest fresh command."""
         self._open_tick(state, now)
-        if self._locked:
-            return self._fall_back(now)
+        if self._held is not None:
+            return None
         mask = self._tick_mask(now) & np.array([b.latest() is not None for b in self.buffers])
         if not mask.any():
-            return self._fall_back(now)
-        probs = restricted_probabilities(self.learner.probabilities(), mask)
-        index = sample(probs, self.rng.random())
+            return self._silent()
+        index, probs = self._choose(mask)
         return self._forward(self.tick, index, probs, self.buffers[index].latest()[0], now)
 
     def poll(self, now: float) -> Decision | None:
-        """Lock-step: if the chosen controller missed its deadline, choose among those that answered."""
+        """Lock-step: if the chosen controller missed its deadline, choose among those that answered;
+        if the hold on an unanswered tick has ended, decide it now."""
         if self._waiting is None:
-            return None
+            return self._resume(now)
         tick, index, _, deadline = self._waiting
-        if now < deadline and not self.locked(now):
+        held = self.hold(now)
+        if now < deadline and held is None:
             return None
         self._waiting = None
-        if self.locked(now):
-            return self._fall_back(now)
+        if held is not None:
+            self._held = held
+            return None
         # it missed its deadline: stale until it speaks again
         self.buffers[index].forget()
         self.buffers[index].last_received = -np.inf
+        self._dwell = None
         answered = np.array(
             [
                 self.is_fresh(i, now) and self.buffers[i].answer_for(tick) is not None
@@ -287,10 +311,18 @@ class MixerCore:
             ]
         )
         if not answered.any():
-            return self._fall_back(now)
-        probs = restricted_probabilities(self.learner.probabilities(), answered)
-        chosen = sample(probs, self.rng.random())
+            return self._silent()
+        chosen, probs = self._choose(answered)
         return self._forward(tick, chosen, probs, self.buffers[chosen].answer_for(tick), now)
+
+    def _resume(self, now: float) -> Decision | None:
+        """The latest state went unanswered while the mixture was held: decide it once the hold ends."""
+        if not self.lockstep or self._held is None or self._commands_out > self.tick or self.tick < 0:
+            return None
+        if self.hold(now) is not None:
+            return None
+        self._held = None
+        return self._decide_lockstep(now)
 
     # --- run-time changes ---------------------------------------------------
     def set_controllers(self, controllers: list[str], build_learner: Callable[[list[float]], Learner]) -> None:
@@ -302,7 +334,7 @@ class MixerCore:
         states, not controllers). Transitions in flight refer to the old
         indices and probabilities, so they are dropped (at most a batch).
         """
-        self._check_controllers(controllers, self.fallback_controller)
+        self._check_controllers(controllers)
         old = self.controllers
         buffers = dict(zip(old, self.buffers, strict=True))
         if self.learner is not None:
@@ -317,17 +349,12 @@ class MixerCore:
         self.controllers = list(controllers)
         self.buffers = [buffers.get(name) or CommandBuffer() for name in controllers]
         self.assembler.reset()
+        self.chain.reset()
+        self._decision_of_tick.clear()
+        self._dwell = None
+        self._last_forwarded = None
         self._waiting = None
         self.last_decision = None
-
-    def set_locks(self, names: Sequence[str], timeout: float) -> None:
-        """New lock topics start as never heard; kept ones keep their last message."""
-        previous = self.locks
-        self.locks = LockSet(names, timeout)
-        for name in names:
-            last = previous.last_message(name)
-            if last is not None:
-                self.locks.on_lock(name, *last)
 
     # --- internals ----------------------------------------------------------
     def _open_tick(self, state: np.ndarray, now: float) -> None:
@@ -338,9 +365,31 @@ class MixerCore:
         self._waiting = None
         self._state = state
         self._learn(self.assembler.on_state(state, self.tick))
-        self._locked = self.locked(now)
-        if self._locked:
-            self.counters.locked_ticks += 1
+        self._held = self.hold(now)
+        if self._held is not None:
+            if self._held.kind == "masked":
+                self.counters.masked_ticks += 1
+            else:
+                self.counters.overridden_ticks += 1
+            if not self.lockstep:
+                # a timer tick has its reward whatever was forwarded: consume it unlearned
+                self.assembler.on_unlearned_forward()
+
+    def _choose(self, available: np.ndarray) -> tuple[int, np.ndarray]:
+        """The controller for this tick: the held decision's while it lasts and is available, else a sample."""
+        dwell = self._dwell
+        if (
+            dwell is not None
+            and dwell.ticks < self.hold_ticks
+            and self.tick == dwell.start_tick + dwell.ticks
+            and available[dwell.controller]
+        ):
+            return dwell.controller, dwell.probs
+        probs = restricted_probabilities(self.learner.probabilities(), available)
+        index = sample(probs, self.rng.random())
+        self._decisions_started += 1
+        self._dwell = Dwell(index, probs, self._decisions_started, self.tick)
+        return index, probs
 
     def _tick_mask(self, now: float) -> np.ndarray:
         mask = self.fresh_mask(now)
@@ -349,15 +398,7 @@ class MixerCore:
             self.counters.stale_ticks[name] = self.counters.stale_ticks.get(name, 0) + 1
         return mask
 
-    def _fall_back(self, now: float) -> Decision | None:
-        if self.fallback_controller:
-            index = self.controllers.index(self.fallback_controller)
-            latest = self.buffers[index].latest()
-            if latest is not None and self.is_fresh(index, now):
-                self.counters.fallbacks += 1
-                # not a sample of pi: its reward is consumed, not learned from
-                self.assembler.on_unlearned_forward()
-                return Decision(self.tick, index, np.eye(len(self.controllers))[index], latest[0], fallback=True)
+    def _silent(self) -> None:
         self.counters.silent_ticks += 1
         return None
 
@@ -369,14 +410,36 @@ class MixerCore:
         self.counters.forwarded += 1
         if tick == self.tick:
             self.assembler.on_selection(index, probs)
+            self._commands_out += 1
+            dwell = self._dwell
+            if self.hold_ticks > 1 and dwell is not None and dwell.controller == index:
+                self._decision_of_tick[tick] = (dwell.number, dwell.ticks)
+                dwell.ticks += 1
+                if len(self._decision_of_tick) > 4 * self.assembler.max_pending:
+                    for old in sorted(self._decision_of_tick)[: self.assembler.max_pending]:
+                        del self._decision_of_tick[old]
+        self._note_forwarded(index)
         decision = Decision(tick, index, probs, command)
         self.last_decision = decision
         return decision
 
+    def _note_forwarded(self, index: int) -> None:
+        if self._last_forwarded is not None and index != self._last_forwarded:
+            self.counters.switches += 1
+        self._last_forwarded = index
+
     def _learn(self, transitions: list) -> int:
-        if not self.learning_enabled or self._locked:
+        if not transitions:
+            return 0
+        if not self.learning_enabled or self._held is not None:
             self.counters.unlearned += len(transitions)
             return 0
+        if self.hold_ticks > 1:
+            transitions = [
+                decision
+                for t in transitions
+                for decision in self.chain.push(t, *self._decision_of_tick.pop(t.tick, (-1, -1)))
+            ]
         for t in transitions:
             self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done)
         self.counters.transitions += len(transitions)

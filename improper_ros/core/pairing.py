@@ -11,14 +11,18 @@ answer to the current state. Topics are delivered in order *within* a topic
   whether it arrives before or after s_{k+1}. A reward that arrives while no
   forwarded selection awaits one (before the first tick, after a restart)
   belongs to no transition of ours and is dropped. A tick whose command was
-  forwarded but must not be learned from (the fallback, a lock) still awaits
+  forwarded but must not be learned from (an override's, a held tick's) still awaits
   its reward, so that reward cannot slide onto the next learned tick; the
-  transition is consumed and discarded instead.
+  transition is consumed and discarded instead. A lock-step simulator steps
+  once per command it hears, so an override forwarded on a tick that already
+  has a command (event-driven, between two states) is one more step: it
+  awaits a reward of its own, after the tick's (`on_unlearned_step`).
 - CommandBuffer numbers each controller's answers: its next command answers
   the state after the one its previous command answered. An answer can lag
   any number of states (a controller that was not chosen may be slow) but
-  cannot be more than one state ahead of the newest state the mixer has seen,
-  so labels are capped there. This needs controllers that answer each state
+  cannot be more than one state ahead of the newest state that can exist, so
+  labels are capped there (the newest the mixer has seen, or later when
+  forwarded overrides have stepped the simulator). This needs controllers that answer each state
   once (the package's controllers ignore a re-sent state with the same
   stamp); a controller that went stale restarts its numbering when it speaks.
 """
@@ -69,6 +73,7 @@ class TransitionAssembler:
         self.discarded = 0  # transitions of unlearned ticks, consumed with their reward
         self._awaiting_reward = 0  # selections made whose reward has not arrived
         self._awaiting_done = 0  # the same for done flags (they may arrive before the reward)
+        self._extra_steps = 0  # unlearned steps commanded after the latest state's own command
         self.dropped = 0  # transitions or rewards discarded because the other never came
 
     def on_state(self, state: np.ndarray, tick: int) -> list[Transition]:
@@ -77,9 +82,12 @@ class TransitionAssembler:
             prev_state, controller, probs, prev_tick = self._last
             if controller is not None:
                 self._pending.append(_Pending(prev_state, controller, probs, state, prev_tick))
-                if len(self._pending) > self.max_pending:
-                    self._pending.popleft()
-                    self.dropped += 1
+            for _ in range(self._extra_steps):
+                self._pending.append(_Pending(prev_state, _UNLEARNED, None, state, prev_tick))
+            while len(self._pending) > self.max_pending:
+                self._pending.popleft()
+                self.dropped += 1
+        self._extra_steps = 0
         self._last = (state, None, None, tick)
         return self._match()
 
@@ -97,6 +105,18 @@ class TransitionAssembler:
         """A command was forwarded for the latest state that must not be learned from."""
         if self._last is not None:  # no state since a reset: no transition to mark
             self.on_selection(_UNLEARNED, None)
+
+    def on_unlearned_step(self) -> None:
+        """A command that must not be learned from was forwarded to a simulator stepping per command:
+        it earns one reward, whether or not the latest state already had its command."""
+        if self._last is None:
+            return
+        if self._last[1] is None:
+            self.on_selection(_UNLEARNED, None)
+            return
+        self._extra_steps += 1
+        self._awaiting_reward += 1
+        self._awaiting_done += int(self.uses_done)
 
     def on_reward(self, reward: float) -> list[Transition]:
         if self._awaiting_reward == 0:
@@ -126,6 +146,7 @@ class TransitionAssembler:
         self._last = None
         self._awaiting_reward = 0
         self._awaiting_done = 0
+        self._extra_steps = 0
         self._dones.clear()
 
     def _match(self) -> list[Transition]:

@@ -3,7 +3,9 @@
 Counter keys are cumulative numbers, so the evaluation report can take the
 largest value of every key mentioning "stale" or "rejected" as the run total:
 `stale_forwarded` (must stay 0), `stale_<name>` (ticks that controller was
-excluded as stale), `rejected_state|reward|command`.
+excluded as stale), `rejected_state|reward|command`. `mixture` says whether
+the mixture is forwarding, or who holds it off ("overridden by teleop",
+"masked by e_stop") and so why nothing is being learned.
 """
 
 from __future__ import annotations
@@ -50,16 +52,22 @@ def mixer_status(
         values[f"timeout_{controller}"] = core.timeout(i)
         if not fresh:
             problems.append(f"stale: {controller}")
-    engaged = [lock for lock in core.locks.names if core.locks.engaged(lock, now)]
-    for lock in core.locks.names:
-        values[f"lock_{lock}"] = "engaged" if lock in engaged else "released"
-    values.update(locked=bool(engaged), locked_ticks=c.locked_ticks)
-    if engaged:
-        problems.append(f"locked by {', '.join(engaged)}")
+    held = core.hold(now)
+    values.update(
+        mixture="forwarding" if held is None else str(held),
+        overridden_ticks=c.overridden_ticks,
+        masked_ticks=c.masked_ticks,
+        override_steps=c.override_steps,
+        hold_ticks=core.hold_ticks,
+        switches=c.switches,
+        decisions=core.chain.decisions,
+        decisions_cut=core.chain.cut,
+    )
+    if held is not None:
+        problems.append(f"learning paused: mixture {held}")
     values.update(
         ticks=c.ticks,
         forwarded=c.forwarded,
-        fallbacks=c.fallbacks,
         silent_ticks=c.silent_ticks,
         transitions=c.transitions,
         unlearned_transitions=c.unlearned,
@@ -85,3 +93,16 @@ def mixer_status(
     status.message = "; ".join(problems) if problems else "all controllers fresh"
     status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
     return status
+
+
+class SwitchRate:
+    """Switches of the forwarded controller per second, between two diagnostics."""
+
+    def __init__(self) -> None:
+        self._last: tuple[int, float] | None = None
+
+    def update(self, switches: int, now: float) -> float:
+        last, self._last = self._last, (switches, now)
+        if last is None or now <= last[1]:
+            return 0.0
+        return (switches - last[0]) / (now - last[1])

@@ -14,6 +14,10 @@ waits for a command, so a sim-time deadline would never expire.
 Controllers can be added and removed at run time (`controllers` parameter, as
 cmd_vel_mux does): subscriptions follow, and the learner keeps the weights of
 the controllers that stay (MixerCore.set_controllers).
+
+twist_mux's inputs and locks (`topics.*`, `locks.*`) arbitrate above the
+learned mixture, which is one input at `mixture_priority`
+(nodes/mixer_arbitration.py); with no controllers the mixer is a twist_mux.
 """
 
 from __future__ import annotations
@@ -32,9 +36,12 @@ from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL
 from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, set_aside
+from improper_ros.core.decision_chain import decision_discount
 from improper_ros.core.learners import acil_config, make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore, theta_of
 from improper_ros.core.mixture import softmax
+from improper_ros.nodes.arbitration_parameters import declare_arbitration_parameters
+from improper_ros.nodes.command_output import converter, output_type_name, zero_command
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.message_adapters import (
     InputRejected,
@@ -46,8 +53,10 @@ from improper_ros.nodes.message_adapters import (
     import_message_type,
     labelled_array,
     state_to_array,
+    type_name,
 )
-from improper_ros.nodes.mixer_diagnostics import learning_vector, mixer_status
+from improper_ros.nodes.mixer_arbitration import MixerArbitration
+from improper_ros.nodes.mixer_diagnostics import SwitchRate, learning_vector, mixer_status
 from improper_ros.nodes.mixer_parameters import (
     LEARNER_PARAMETERS,
     declare_mixer_parameters,
@@ -76,30 +85,39 @@ class MixerNode(Node):
         # state, answers, reward and done are served by node_main's lean loop; the rest by the executor
         self.hot_path = enable_hot_path(self)
         declare_mixer_parameters(self)
+        arbitration = declare_arbitration_parameters(self)
         try:
             # start-up values (YAML, -p) get the same checks as run-time changes
             current = self._current_parameters()
             validate_changes(current, current)
         except ValueError as error:
             raise ValueError(f"invalid mixer parameters: {error}") from None
-        self.controllers: list[str] = list(self._p("controllers"))
+        self.controllers: list[str] = string_list(self._p("controllers"))
         self.state_size = int(self._p("state_size"))
         self.lockstep = self._p("tick") == "state"
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
-        self.core = MixerCore(
+        learning = bool(self.controllers)
+        self.core = None if not learning else MixerCore(
             self.controllers,
             None,
             seed=int(self._p("seed")),
             command_timeout=float(self._p("command_timeout")),
-            fallback_controller=self._p("fallback_controller"),
             learning_enabled=bool(self._p("learning_enabled")),
             now=self._now(),
             lockstep=self.lockstep,
             episodic=bool(self._p("done_topic")),
             controller_timeouts=parse_controller_timeouts(self._p("controller_timeouts")),
-            locks=string_list(self._p("locks")),
-            lock_timeout=float(self._p("lock_timeout")),
+            hold_ticks=int(self._p("hold_ticks")),
+            discount=float(self._p("discount")),
         )
+        # without learned controllers twist_mux's clock: ROS time (use_sim_time honoured)
+        self.arbitration = MixerArbitration(
+            self, arbitration, self.core, self._now if learning else self._ros_now,
+            int(self._p("mixture_priority")), bool(self._p("zero_on_lock")), callback_group=self.hot_path,
+        )
+        if self.core is not None:
+            self.core.gate = self.arbitration.gate
+        self.switch_rate = SwitchRate()
         self.latest_state: np.ndarray | None = None
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.clamped_commands = 0
@@ -116,29 +134,32 @@ class MixerNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.mixture_pub = self.create_publisher(Float64MultiArray, "mixer/mixture", LATCHED_QOS)
         self.command_pub = None
+        self.publish_command: Any = None
         self.command_type: type | None = None
         self.command_subscriptions: dict[str, Any] = {}
-        self.lock_subscriptions: dict[str, Any] = {}
         self.state_subscribed = False
-        self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS, callback_group=self.hot_path)
-        if self._p("done_topic"):
+        if learning:
+            self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS, callback_group=self.hot_path)
+        if learning and self._p("done_topic"):
             self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS,
                                      callback_group=self.hot_path)
-        self._sync_locks()
         self.create_service(Trigger, "~/save", self._on_save)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
         self.add_post_set_parameters_callback(self._apply_parameters)
         if not self._connect():
             self.discovery_timer = self.create_timer(DISCOVERY_PERIOD, self._connect, clock=self.steady)
-        if self.lockstep:
+        if learning and self.lockstep:
             # deadlines of command_timeout (>= 0.1 s in practice) checked at 50 Hz, on the hot path so
             # that no timer wakes the executor's thread every 20 ms (see hot_path)
             self.create_timer(0.02, self._poll, clock=self.steady, callback_group=self.hot_path)
-        else:
+        elif learning:
             self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
-        self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
+        if learning:
+            self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
+        else:
+            self.get_logger().info(f"no learned controllers: {len(arbitration.inputs)} inputs muxed as twist_mux")
 
     # --- wiring -------------------------------------------------------------
     def _p(self, name: str) -> Any:
@@ -161,21 +182,34 @@ class MixerNode(Node):
 
     def _connect(self) -> bool:
         """Subscribe state and commands once their types are known; True when done."""
-        if not self.state_subscribed:
+        if not self.state_subscribed and self.core is not None:
             state_type = self._graph_type("state_type", ["state"])
             if state_type is not None:
                 self.create_subscription(state_type, "state", self._on_state, COMMAND_QOS,
                                          callback_group=self.hot_path)
                 self.state_subscribed = True
         if self.command_type is None:
-            self.command_type = self._graph_type("command_type", [self._command_topic(n) for n in self.controllers])
+            if self.core is None:
+                self.command_type = import_message_type(output_type_name("", self._p("use_stamped"), False))
+            else:
+                self.command_type = self._graph_type("command_type", [self._command_topic(n) for n in self.controllers])
             if self.command_type is not None:
-                self.command_pub = self.create_publisher(self.command_type, "command", COMMAND_QOS)
+                self._open_output()
                 self._sync_command_subscriptions()
-        done = self.state_subscribed and self.command_type is not None
+        done = (self.state_subscribed or self.core is None) and self.command_type is not None
         if done and getattr(self, "discovery_timer", None) is not None:
             self.discovery_timer.cancel()
         return done
+
+    def _open_output(self) -> None:
+        """The `command` publisher (twist_mux's type for twists), and the override inputs of that type."""
+        output = import_message_type(
+            output_type_name(type_name(self.command_type), self._p("use_stamped"), self.core is not None)
+        )
+        self.command_pub = publisher = self.create_publisher(output, "command", COMMAND_QOS)
+        convert = converter(self.command_type, output, self.get_clock())
+        self.publish_command = publisher.publish if convert is None else (lambda msg: publisher.publish(convert(msg)))
+        self.arbitration.connect(output, publisher.publish, lambda: zero_command(output, self.get_clock()))
 
     @staticmethod
     def _command_topic(name: str) -> str:
@@ -195,17 +229,6 @@ class MixerNode(Node):
                     COMMAND_QOS,
                     callback_group=self.hot_path,
                 )
-
-    def _sync_locks(self) -> None:
-        topics = string_list(self._p("locks"))
-        for topic in set(self.lock_subscriptions) - set(topics):
-            self.destroy_subscription(self.lock_subscriptions.pop(topic))
-        for topic in topics:
-            if topic not in self.lock_subscriptions:
-                self.lock_subscriptions[topic] = self.create_subscription(
-                    Bool, topic, lambda msg, topic=topic: self.core.on_lock(topic, bool(msg.data), self._now()), 10
-                )
-        self.core.set_locks(topics, float(self._p("lock_timeout")))
 
     # --- parameters ---------------------------------------------------------
     def _current_parameters(self) -> dict[str, Any]:
@@ -231,14 +254,16 @@ class MixerNode(Node):
         names = {p.name for p in parameters}
         core = self.core
         self._cache_tick_parameters()
+        self.arbitration.set_mixture_priority(int(self._p("mixture_priority")))
+        self.arbitration.set_zero_on_lock(bool(self._p("zero_on_lock")))
+        if core is None:
+            return
+        core.chain.discount = float(self._p("discount"))
         core.command_timeout = float(self._p("command_timeout"))
         core.controller_timeouts = parse_controller_timeouts(self._p("controller_timeouts"))
-        core.fallback_controller = self._p("fallback_controller")
         core.learning_enabled = bool(self._p("learning_enabled"))
-        if names & {"locks", "lock_timeout"}:
-            self._sync_locks()
-        if "controllers" in names and list(self._p("controllers")) != self.controllers:
-            self._change_controllers(list(self._p("controllers")))
+        if "controllers" in names and string_list(self._p("controllers")) != self.controllers:
+            self._change_controllers(string_list(self._p("controllers")))
         if core.learner is None:
             return
         if names & {"algorithm", "fixed_probabilities"}:
@@ -259,7 +284,10 @@ class MixerNode(Node):
             self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), controllers))
 
     def _settings(self, controllers: list[str] | None = None) -> dict[str, Any]:
-        return learner_settings(self._current_parameters(), len(controllers or self.controllers))
+        settings = learner_settings(self._current_parameters(), len(controllers or self.controllers))
+        # the learner works on the hold_ticks-step decision chain (core/decision_chain.py)
+        settings["discount"] = decision_discount(settings["discount"], self._p("hold_ticks"))
+        return settings
 
     def _make_learner(self, state_dim: int, theta: list[float] | None = None, controllers: list[str] | None = None):
         controllers = controllers or self.controllers
@@ -277,6 +305,9 @@ class MixerNode(Node):
     def _now(self) -> float:
         if self.lockstep:
             return time.monotonic()  # what self.steady reads (CLOCK_MONOTONIC), minus a Time object per call
+        return self._ros_now()
+
+    def _ros_now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
     def _reject(self, kind: str, error: Exception) -> None:
@@ -353,7 +384,7 @@ class MixerNode(Node):
     def _publish(self, decision: Decision | None) -> None:
         if decision is None or self.command_pub is None:
             return
-        self.command_pub.publish(decision.command)
+        self.publish_command(decision.command)
         self.selected_msg.data = int(decision.controller)
         self.selected_pub.publish(self.selected_msg)
         self.probabilities_pub.publish(self.probabilities_msg.fill(decision.probs_used, self.controllers))
@@ -367,12 +398,17 @@ class MixerNode(Node):
                 self.saved_at_tick = self.core.counters.ticks  # no file configured: the mixture was still due
 
     def _publish_diagnostics(self) -> None:
-        extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
-        if self.last_rejection:
-            extra["last_rejection"] = self.last_rejection
-        if self.command_type is None or not self.state_subscribed:
-            extra["discovering"] = "state type" if not self.state_subscribed else "command type"
-        array = DiagnosticArray(status=[mixer_status(self.core, self._now(), self.rejected, extra, self.get_name())])
+        statuses = [self.arbitration.status(self.arbitration.now())]
+        if self.core is not None:
+            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
+            switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
+            extra["switches_per_second"] = f"{switch_rate:.3f}"
+            if self.last_rejection:
+                extra["last_rejection"] = self.last_rejection
+            if self.command_type is None or not self.state_subscribed:
+                extra["discovering"] = "state type" if not self.state_subscribed else "command type"
+            statuses.insert(0, mixer_status(self.core, self._now(), self.rejected, extra, self.get_name()))
+        array = DiagnosticArray(status=statuses)
         array.header.stamp = self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(array)
 
@@ -390,7 +426,7 @@ class MixerNode(Node):
 
     def save_checkpoint(self) -> bool:
         path = self._p("checkpoint_path")
-        if not path or self.core.learner is None:
+        if not path or self.core is None or self.core.learner is None:
             return False
         save_checkpoint(path, {**self.core.checkpoint(self._p("algorithm")), "saved_at": time.time()})
         self.saved_at_tick = self.core.counters.ticks
@@ -402,7 +438,7 @@ class MixerNode(Node):
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
-        if self.core.learner is not None:
+        if self.core is not None and self.core.learner is not None:
             self.core.set_learner(self._make_learner(self.core.state_dim))
             self.core.assembler.reset()
             self.mixture_pub.publish(labelled_array(self.core.learner.probabilities(), self.controllers))

@@ -7,8 +7,10 @@ mixer inconsistent is rejected with a reason and nothing is applied.
 
 Conventions for "unset" list values, because a ROS parameter array cannot be
 declared empty with a type: `[0.0]` for double arrays (theta_init,
-fixed_probabilities, *_limits) and `[""]` for string arrays (locks,
-controller_timeouts); an empty list is accepted as unset too.
+fixed_probabilities, *_limits) and `[""]` for string arrays (controllers,
+controller_timeouts); an empty list is accepted as unset too. No controllers
+means no learning: the mixer is then a twist_mux (nodes/mixer_arbitration.py
+declares twist_mux's `topics.*`, `locks.*` and the arbitration parameters).
 
 Per-controller timeouts: `controller_timeouts` is a list of "name:seconds"
 entries (e.g. ["slow_planner:2.0"]); a controller without an entry uses
@@ -45,7 +47,6 @@ COUNT = [IntegerRange(from_value=1, to_value=100000)]
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
 # a name that can be one token of a ROS topic name (controllers/<name>/command)
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
-_TOPIC = re.compile(r"^[~/]?[A-Za-z][A-Za-z0-9_]*(/[A-Za-z][A-Za-z0-9_]*)*$")
 
 
 def _descriptor(description: str, read_only: bool = False, **ranges: Any) -> ParameterDescriptor:
@@ -57,8 +58,11 @@ def declare_mixer_parameters(node: Node) -> None:
     d = node.declare_parameter
     d(
         "controllers",
-        ["serve0", "serve1"],
-        _descriptor("Controller names; each publishes on controllers/<name>/command. Changeable at run time"),
+        [""],
+        _descriptor(
+            "Learned controllers; each publishes on controllers/<name>/command. Changeable at run time. "
+            '[""] = none: the mixer is a twist_mux of its topics.* inputs'
+        ),
     )
     d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
     d("variant", "robust", _descriptor("ACIL update: robust (package default) or paper (exactly Alg. 2-3)"))
@@ -100,17 +104,13 @@ def declare_mixer_parameters(node: Node) -> None:
     )
     d("controller_timeouts", [""], _descriptor('per-controller timeouts, "name:seconds"; others use command_timeout'))
     d(
-        "fallback_controller",
-        "",
-        _descriptor("forwarded when none is fresh or a lock is engaged; empty = none"),
-    )
-    d("locks", [""], _descriptor("std_msgs/Bool topics; true (or silent past lock_timeout) = only the fallback"))
-    d(
-        "lock_timeout",
-        0.0,
+        "hold_ticks",
+        1,
         _descriptor(
-            "seconds without a lock message after which it is engaged (never heard counts); 0 = locks never time out",
-            floating_point_range=[FloatingPointRange(from_value=0.0, to_value=3600.0)],
+            "dwell: a sampled controller is kept for this many ticks; the learner sees one decision per "
+            "hold_ticks ticks (reward summed with discount, discount^hold_ticks between decisions)",
+            read_only=True,
+            integer_range=[IntegerRange(from_value=1, to_value=10000)],
         ),
     )
     d("tick", "state", _descriptor("state: one tick per state message (lock-step); timer: rate_hz", read_only=True))
@@ -203,18 +203,19 @@ def _check_limits(name: str, values: Sequence[float]) -> None:
 def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
     """ValueError with the reason if applying `changes` to `current` leaves a bad configuration."""
     merged = {**current, **changes}
-    controllers = list(merged["controllers"])
-    if not controllers or "" in controllers or len(set(controllers)) != len(controllers):
-        raise ValueError(f"controllers must be unique, non-empty names, got {controllers}")
+    controllers = string_list(merged["controllers"])
+    if "controllers" in changes and bool(controllers) != bool(string_list(current["controllers"])):
+        raise ValueError("learning cannot be switched on or off at run time: restart with (or without) controllers")
+    if len(set(controllers)) != len(controllers):
+        raise ValueError(f"controllers must be unique names, got {controllers}")
     bad = [name for name in controllers if not _NAME.match(name)]
     if bad:
         raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
-    fallback = merged["fallback_controller"]
-    if fallback and fallback not in controllers:
-        raise ValueError(f"fallback_controller {fallback!r} is not one of {controllers}")
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
+    if not controllers:
+        return  # nothing to learn: the learner settings are not used
     settings = learner_settings(merged, len(controllers))
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings).validate()
@@ -238,10 +239,5 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     unknown = sorted(set(timeouts) - set(controllers))
     if "controller_timeouts" in changes and unknown:
         raise ValueError(f"controller_timeouts name controllers that do not exist: {unknown}")
-    locks = string_list(merged["locks"])
-    if len(set(locks)) != len(locks) or not all(_TOPIC.match(topic) for topic in locks):
-        raise ValueError(f"locks must be distinct topic names, got {locks}")
-    if not (math.isfinite(merged["lock_timeout"]) and merged["lock_timeout"] >= 0):
-        raise ValueError("lock_timeout must be >= 0 seconds")
     if not 0.0 < merged["exp3_exploration"] <= 1.0:
         raise ValueError("exp3_exploration must be in (0, 1]")

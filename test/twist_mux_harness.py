@@ -1,0 +1,125 @@
+"""twist_mux's system-test set-up against the mixer (imported by test_twist_mux_*.py).
+
+As in twist_mux's test/rate_publishers.py: publishers that repeat a message at
+a rate until stopped, one per input and lock topic, and a subscriber to the
+output. The mixer runs as a real process, started on twist_mux's own YAML with
+only the node name remapped (-r __node:=twist_mux).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from geometry_msgs.msg import Twist, TwistStamped
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from std_msgs.msg import Bool, String
+
+from improper_ros.experiments.demos.ros_processes import NodeProcess
+
+CONFIG = Path(__file__).parent / "twist_mux_system_config.yaml"
+RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def twist(x: float = 0.0, r: float = 0.0) -> Twist:
+    t = Twist()
+    t.linear.x, t.angular.z = x, r
+    return t
+
+
+def twist_mux_process(domain: int, logs: Path, parameters: dict[str, str] | None = None) -> NodeProcess:
+    args = ["-r", "__node:=twist_mux", "--params-file", str(CONFIG)]
+    args += [a for k, v in (parameters or {}).items() for a in ("-p", f"{k}:={v}")]
+    return NodeProcess("mixer_node", args, domain, logs / "twist_mux.log", "twist_mux")
+
+
+class RatePublishers:
+    """The test side: rate publishers on the inputs and locks, a record of everything on `command`."""
+
+    def __init__(self, domain: int, output_type: type = Twist) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("twist_mux_test", context=self.context)
+        self.lock = threading.Lock()
+        self.received: list[tuple[float, Any]] = []  # (monotonic receipt time, message)
+        self.active: list[tuple[float, str]] = []
+        # inputs carry the output's type, as in twist_mux (use_stamped switches both)
+        self.stamped = output_type is TwistStamped
+        types = {"vel_1": output_type, "vel_2": output_type, "vel_3": output_type, "lock_1": Bool, "lock_2": Bool}
+        self._publishers = {topic: self.node.create_publisher(kind, topic, RELIABLE) for topic, kind in types.items()}
+        self._repeat: dict[str, tuple[Any, float, float]] = {}  # topic -> (message, period, next time)
+        self.node.create_subscription(output_type, "command", self._on_command, RELIABLE)
+        self.node.create_subscription(String, "mixer/active", self._on_active, LATCHED)
+        self.node.create_timer(0.005, self._tick)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self._thread.start()
+
+    def pub(self, topic: str, message: Any, rate: float | None = None) -> None:
+        """Publish now and, with a rate (Hz), again and again until stop(topic). Twists go out stamped
+        (with the time of the first) when the inputs are TwistStamped."""
+        if self.stamped and isinstance(message, Twist):
+            message = TwistStamped(twist=message)
+            message.header.stamp = self.node.get_clock().now().to_msg()
+        with self.lock:
+            self._publishers[topic].publish(message)
+            if rate:
+                self._repeat[topic] = (message, 1.0 / rate, time.monotonic() + 1.0 / rate)
+            else:
+                self._repeat.pop(topic, None)
+
+    def stop(self, topic: str) -> None:
+        with self.lock:
+            self._repeat.pop(topic, None)
+
+    def _tick(self) -> None:
+        now = time.monotonic()
+        with self.lock:
+            for topic, (message, period, due) in list(self._repeat.items()):
+                if now >= due:
+                    self._publishers[topic].publish(message)
+                    self._repeat[topic] = (message, period, due + period)
+
+    def _on_command(self, msg: Any) -> None:
+        with self.lock:
+            self.received.append((time.monotonic(), msg))
+
+    def _on_active(self, msg: String) -> None:
+        with self.lock:
+            self.active.append((time.monotonic(), msg.data))
+
+    def since(self, start: float, end: float = float("inf")) -> list[Any]:
+        with self.lock:
+            return [m for t, m in self.received if start <= t <= end]
+
+    def wait_for(self, condition: Callable[[], Any], timeout: float, what: str) -> Any:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            result = condition()
+            if result:
+                return result
+            time.sleep(0.02)
+        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+
+    def wait_for_message(self, wanted: Any, since: float, timeout: float = 3.0) -> float:
+        """Receipt time of the first `wanted` on `command` after `since`."""
+        def first() -> float | None:
+            with self.lock:
+                return next((t for t, m in self.received if t >= since and m == wanted), None)
+        return self.wait_for(first, timeout, f"{wanted} on command")
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self._thread.join(timeout=5)  # no callback may run on a destroyed node
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+__all__ = ["CONFIG", "RatePublishers", "TwistStamped", "twist", "twist_mux_process"]

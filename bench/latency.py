@@ -1,4 +1,4 @@
-"""State -> command latency (p50/p99/max) and lock-step loop rate: bare relay vs mixer M=2, M=8.
+"""State -> command latency (p50/p99/max) and lock-step loop rate: bare relay vs mixer M=2, M=8, override.
 
     .venv/bin/python bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 

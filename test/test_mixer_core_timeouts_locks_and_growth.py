@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from improper_ros.core.acil import ACIL, ACILConfig
-from improper_ros.core.arbitration import Hold
+from improper_ros.core.arbitration import MIXTURE, Arbiter, Hold, Source
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.mixer_core import MixerCore, carry_over_theta
 
@@ -150,3 +150,18 @@ def test_set_controllers_regrows_the_learner_keeping_theta_and_critic() -> None:
     np.testing.assert_allclose(core.learner.theta, [0.0, 0.5])
     with pytest.raises(ValueError):
         core.set_controllers([], build)
+
+
+def test_an_input_below_the_mixture_takes_over_when_every_controller_is_stale() -> None:
+    """The replacement of fallback_controller: a twist_mux input under mixture_priority."""
+    arbiter = Arbiter([Source("stop", "controllers/stop/command", 0.5, 5)], [], mixture_priority=10)
+    core = timer_core()
+    core.gate = lambda now: arbiter.mixture_hold(now, core.has_fresh_controller(now))
+    arbiter.on_input("stop", 0.0)
+    core.on_command("a", "A", 0.0)
+    assert arbiter.winner(0.1, core.has_fresh_controller(0.1)) == MIXTURE
+    assert core.on_timer(STATE, 0.1).command == "A"
+    arbiter.on_input("stop", 0.9)
+    assert not core.has_fresh_controller(0.9), "a: silent for more than command_timeout; b: never heard"
+    assert arbiter.on_input("stop", 0.9, core.has_fresh_controller(0.9)), "the stop input's messages go out"
+    assert core.on_timer(STATE, 0.95) is None and str(core.held) == "overridden by stop"

@@ -60,7 +60,6 @@ def mixer_status(
         override_steps=c.override_steps,
         hold_ticks=core.hold_ticks,
         switches=c.switches,
-        decisions=core.chain.decisions,
         decisions_cut=core.chain.cut,
     )
     if held is not None:

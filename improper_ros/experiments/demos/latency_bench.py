@@ -1,7 +1,10 @@
 """State -> command latency and lock-step loop rate: bare relay vs the mixer with M=2 and M=8.
 
 A fourth graph, relay_m2, relays one of two answering controllers: the same
-process load as mixer_m2 (see CONFIGS).
+process load as mixer_m2 (see CONFIGS). A fifth, override, is the
+joystick path: a mixer learning over controller c1 whose twist_mux input on
+c0's topic (priority 100, timeout 0: it never expires) pre-empts the mixture,
+so every command is an override message forwarded from its own callback.
 
 Each graph runs as real processes on its own ROS domain: M queue controllers
 (serve:0, one Int32 answer per state) and either `relay_node` (forwards
@@ -65,7 +68,8 @@ class Graph:
 
 
 def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> Graph:
-    """kind "relay" (controller 0 relayed) or "mixer" (NAC over all controllers)."""
+    """kind "relay" (controller 0 relayed), "mixer" (NAC over all controllers) or "override" (NAC over
+    all but controller 0, whose topic is a twist_mux input above the mixture)."""
     # children must import this checkout, not whatever copy is installed in the venv
     os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])
     names = [f"c{i}" for i in range(controllers)]
@@ -80,6 +84,15 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
     ]
     if kind == "relay":
         target = NodeProcess("relay_node", ["-p", f"controller:={names[0]}"], domain_id, log_dir / "relay.log")
+    elif kind == "override":
+        override = [f"topics.{names[0]}.topic:=controllers/{names[0]}/command", f"topics.{names[0]}.timeout:=0.0",
+                    f"topics.{names[0]}.priority:=100"]
+        target = NodeProcess(
+            "mixer_node",
+            [a for p in [f"controllers:=[{','.join(names[1:])}]", "algorithm:=nac", *override] for a in ("-p", p)],
+            domain_id,
+            log_dir / "mixer.log",
+        )
     else:
         target = NodeProcess(
             "mixer_node",
@@ -88,6 +101,8 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
             log_dir / "mixer.log",
         )
     label = f"{kind}_m{controllers}" if kind == "mixer" or controllers > 1 else kind
+    if kind == "override":
+        label = "override"
     return Graph(label, [*processes, target], target)
 
 
@@ -215,8 +230,10 @@ def summarise(latencies: list[float], missed: int, sent: int, loop_hz: float) ->
 # relay_m2 relays controller 0 while a second controller answers every state too: the mixer_m2
 # graph's process load, so mixer_m2/relay_m2 is the mixer's own cost. The issue's targets are
 # against `relay` (one controller), which also saves the second controller's CPU on 2 cores.
-CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8), ("relay_m2", "relay", 2))
-RATIOS = (("mixer_m2", "relay"), ("mixer_m8", "relay"), ("mixer_m2", "relay_m2"))
+CONFIGS = (("relay", "relay", 1), ("mixer_m2", "mixer", 2), ("mixer_m8", "mixer", 8), ("relay_m2", "relay", 2),
+           ("override", "override", 2))
+RATIOS = (("mixer_m2", "relay"), ("mixer_m8", "relay"), ("mixer_m2", "relay_m2"), ("override", "relay"),
+          ("override", "relay_m2"))
 TARGETS = {"p50_us": 1.15, "p99_us": 1.3}  # mixer/relay ceilings; loop rate floor below
 LOOP_TARGET = 0.85
 ROUNDS = 10  # turns per graph, for the paced and for the flat-out phase

@@ -39,8 +39,9 @@ def new_run_dir(root: Path) -> Path:
 
 
 def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storage: str = "mcap",
-                   timeout: float | None = None) -> dict[str, Any]:
-    """Run the graph for `steps` slots; returns the report's summary."""
+                   timeout: float | None = None, mixer_parameters: dict[str, str] | None = None) -> dict[str, Any]:
+    """Run the graph for `steps` slots; returns the report's summary. mixer_parameters: -p name:=value
+    on top of config/queue_demo.yaml (e.g. {"hold_ticks": "10"})."""
     # The ROS wheels re-exec python on the first rclpy import: do it before any side effect.
     import rclpy  # noqa: F401
 
@@ -59,7 +60,8 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
         for name in ("serve0", "serve1"):
             processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
                                          domain_id, logs / f"{name}.log", name))
-        processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}"], domain_id,
+        extra = [a for name, value in (mixer_parameters or {}).items() for a in ("-p", f"{name}:={value}")]
+        processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *extra], domain_id,
                                      logs / "mixer.log", "mixer"))
         time.sleep(2.0)  # let the recorder discover every topic before the first state
         # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the

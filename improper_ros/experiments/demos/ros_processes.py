@@ -24,7 +24,7 @@ def package_config(name: str) -> Path:
     except (ImportError, PackageNotFoundError, OSError):  # OSError: AMENT_PREFIX_PATH unset
         pass
     candidates.append(Path(sys.prefix) / "share" / "improper_ros" / "config" / name)
-    candidates.append(Path(__file__).resolve().parents[2] / "config" / name)
+    candidates.append(Path(__file__).resolve().parents[3] / "config" / name)
     for path in candidates:
         if path.exists():
             return path

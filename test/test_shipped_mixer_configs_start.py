@@ -1,0 +1,38 @@
+"""The shipped robot-side configurations start the mixer (no [FATAL], the inputs and locks declared)
+and it stops cleanly: config/mixer.yaml and config/twist_mux_example.yaml (twist_mux's node name)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+from improper_ros.experiments.demos.ros_processes import NodeProcess  # noqa: E402
+
+CONFIG = Path(__file__).resolve().parents[1] / "config"
+
+pytestmark = pytest.mark.ros
+
+
+@pytest.mark.parametrize(
+    ("config", "node", "expected"),
+    [
+        ("mixer.yaml", "mixer", ["input 'joystick'", "input 'stop'", "mixing ['planner', 'teleop_assist']"]),
+        ("twist_mux_example.yaml", "twist_mux", ["input 'navigation'", "mixing ['dwb', 'regulated_pure_pursuit']"]),
+    ],
+)
+def test_config_starts_and_stops(config: str, node: str, expected: list[str], tmp_path: Path,
+                                 ros_domain_id: int) -> None:
+    log = tmp_path / "mixer.log"
+    mixer = NodeProcess("mixer_node", ["-r", f"__node:={node}", "--params-file", str(CONFIG / config)],
+                        ros_domain_id, log)
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline and not all(e in log.read_text() for e in expected):
+        assert mixer.alive(), log.read_text()
+        time.sleep(0.2)
+    text = log.read_text()
+    assert all(e in text for e in expected), text
+    assert "FATAL" not in text and "Traceback" not in text
+    assert mixer.stop() == 0

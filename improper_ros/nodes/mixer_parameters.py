@@ -200,22 +200,9 @@ def _check_limits(name: str, values: Sequence[float]) -> None:
         raise ValueError(f"{name} must be [low, high] with finite low <= high (or [0.0] for none)")
 
 
-def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
-    """ValueError with the reason if applying `changes` to `current` leaves a bad configuration."""
-    merged = {**current, **changes}
-    controllers = string_list(merged["controllers"])
-    if "controllers" in changes and bool(controllers) != bool(string_list(current["controllers"])):
-        raise ValueError("learning cannot be switched on or off at run time: restart with (or without) controllers")
-    if len(set(controllers)) != len(controllers):
-        raise ValueError(f"controllers must be unique names, got {controllers}")
-    bad = [name for name in controllers if not _NAME.match(name)]
-    if bad:
-        raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
-    algorithm = merged["algorithm"]
-    if algorithm not in LEARNER_ALGORITHMS:
-        raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
-    if not controllers:
-        return  # nothing to learn: the learner settings are not used
+def _check_learner(
+    changes: Mapping[str, Any], merged: Mapping[str, Any], controllers: list[str], algorithm: str
+) -> None:
     settings = learner_settings(merged, len(controllers))
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings).validate()
@@ -231,6 +218,24 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     # after a controllers change the fixed learner is resized in place; the old vector is only checked when set
     if ("fixed_probabilities" in changes or (algorithm == "fixed" and "algorithm" in changes)) and not unset(fixed):
         check_probabilities(fixed, len(controllers))
+
+
+def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
+    """ValueError with the reason if applying `changes` to `current` leaves a bad configuration."""
+    merged = {**current, **changes}
+    controllers = string_list(merged["controllers"])
+    if "controllers" in changes and bool(controllers) != bool(string_list(current["controllers"])):
+        raise ValueError("learning cannot be switched on or off at run time: restart with (or without) controllers")
+    if len(set(controllers)) != len(controllers):
+        raise ValueError(f"controllers must be unique names, got {controllers}")
+    bad = [name for name in controllers if not _NAME.match(name)]
+    if bad:
+        raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
+    algorithm = merged["algorithm"]
+    if algorithm not in LEARNER_ALGORITHMS:
+        raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
+    if controllers:  # without controllers (a twist_mux) there is no learner to configure
+        _check_learner(changes, merged, controllers, algorithm)
     for name in ("command_limits", "state_limits", "reward_limits"):
         _check_limits(name, merged[name])
     if not (math.isfinite(merged["command_timeout"]) and merged["command_timeout"] > 0):

@@ -119,3 +119,11 @@ def test_bad_configurations_are_refused() -> None:
         Arbiter([Source(MIXTURE, "x", 0.0, 1)], [], mixture_priority=5)
     with pytest.raises(ValueError, match="never wins"):
         Arbiter([], [], mixture_priority=0)
+
+
+def test_zero_on_lock_brakes_the_mixture_too() -> None:
+    arbiter = Arbiter([], [Source("stop", "stop", 0.0, 50)], mixture_priority=10, zero_on_lock=True)
+    assert arbiter.refresh(0.0, mixture_fresh=True).current == MIXTURE
+    arbiter.on_lock("stop", True, 0.1)
+    change = arbiter.refresh(0.1, mixture_fresh=True)
+    assert change.previous == MIXTURE and change.current is None and change.brake

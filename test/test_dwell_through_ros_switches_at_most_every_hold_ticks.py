@@ -1,41 +1,85 @@
 """Dwell through ROS: the queue demo (queue_sim, serve0, serve1, the mixer, the recorder as processes)
-with hold_ticks 10. Counted from the bag's mixer/selected, the mixer switches at most once per 10
-ticks; pi(serve0) goes from 0.8 into |pi - 0.5| < 0.05 and stays there to the end.
+with hold_ticks 10. Counted from mixer/selected, the mixer switches at most once per 10 ticks;
+pi(serve0) goes from 0.8 into |pi - 0.5| < 0.05 and stays there to the end.
 
-Measured (one run, `make`-style venv, 2 loaded cores): 40,000 steps in 114 s, shortest run between
-switches 10 ticks, pi settled for good at tick 22,000, the same tick as the in-process twin
+mixer/selected, mixer/probabilities and /diagnostics are counted by a listener in this process
+(the demo's recorder, writing MCAP on two loaded cores, lost 0.3% of them in one run; a lost
+sample would shorten a run between switches).
+
+Measured (2 loaded cores): 40,000 steps took 114 s; the shortest run between switches was 10
+ticks; pi settled for good at tick 22,000, the same tick as the in-process twin
 (test_dwell_keeps_a_controller_and_still_converges.py, seed 0): lock-step pairing makes the ROS
-run replay the in-process one. Asserted over 30,000 steps: settled by tick 27,000.
+run replay the in-process one. Under heavier load a controller missed the 0.5 s command_timeout
+(9 and 10 stale ticks), the sampling went another way from tick 2,060 and pi left the band last at
+tick 29,679; in-process, 10 seeds settle by 17,000-40,000. Here command_timeout is 1.5 s (below
+queue_sim's 2 s resend), and the assertion is settled by tick 45,000 of 50,000 (2x the twin's).
 """
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from improper_ros.bag.reader import read_messages
-from improper_ros.experiments.demos.queue_demo import run_queue_demo
+pytest.importorskip("rclpy")
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from std_msgs.msg import Float64MultiArray, Int32  # noqa: E402
+
+from improper_ros.experiments.demos.queue_demo import run_queue_demo  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-STEPS = 30_000
+STEPS = 50_000
 HOLD = 10
+KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
+
+
+class Listener:
+    def __init__(self, domain: int) -> None:
+        self.selected: list[int] = []
+        self.pi: list[float] = []
+        self.reports: list[dict[str, str]] = []
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("dwell_listener", context=self.context)
+        self.node.create_subscription(Int32, "/mixer/selected", lambda m: self.selected.append(m.data), KEEP_ALL)
+        self.node.create_subscription(Float64MultiArray, "/mixer/probabilities",
+                                      lambda m: self.pi.append(m.data[0]), KEEP_ALL)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        self.reports += [{kv.key: kv.value for kv in s.values} for s in msg.status if s.name == "improper_ros: mixer"]
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.thread.join(timeout=5)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
 
 
 def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
-    summary = run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=900,
-                             mixer_parameters={"hold_ticks": str(HOLD)})
-    selected, pi = [], []
-    for message in read_messages(Path(summary["run_dir"]) / "bag", ["/mixer/selected", "/mixer/probabilities"]):
-        if message.topic == "/mixer/selected":
-            selected.append(message.message.data)
-        else:
-            pi.append(message.message.data[0])
+    listener = Listener(ros_domain_id)
+    try:
+        run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
+                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
+    finally:
+        listener.close()
+    selected, pi, reported = listener.selected, np.asarray(listener.pi), listener.reports
     assert len(selected) == len(pi) == STEPS
     switches = np.flatnonzero(np.diff(selected) != 0)
     assert np.diff(switches).min() >= HOLD and switches[0] + 1 >= HOLD, "a switch within hold_ticks ticks"
+    # the diagnostics count the same switches (the last report may precede the last ticks by < 1 s)
+    assert switches.size - 100 <= int(reported[-1]["switches"]) <= switches.size <= STEPS // HOLD
+    assert any(float(r["switches_per_second"]) > 0 for r in reported)
     assert abs(pi[0] - 0.8) < 0.01
-    outside = np.flatnonzero(np.abs(np.asarray(pi) - 0.5) >= 0.05)
-    assert outside[-1] + 1 <= 27_000, f"pi(serve0) left the band at tick {outside[-1]}"
+    outside = np.flatnonzero(np.abs(pi - 0.5) >= 0.05)
+    assert outside[-1] + 1 <= 45_000, f"pi(serve0) left the band at tick {outside[-1]}"

@@ -50,6 +50,7 @@ def test_invalid_values_rejected_and_live_changes_applied(tmp_path: Path) -> Non
         assert harness.get_parameter("actor_step_size") == 0.25
         assert harness.set_parameter("learning_enabled", False)[0]
         assert harness.set_parameter("command_timeout", 0.2)[0]
+        assert harness.set_parameter("mixture_priority", 20)[0] and harness.get_parameter("mixture_priority") == 20
 
         assert harness.set_parameter("fixed_probabilities", [1.0, 0.0, 0.0])[0]
         assert harness.set_parameter("algorithm", "fixed")[0]

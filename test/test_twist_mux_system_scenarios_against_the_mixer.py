@@ -90,6 +90,13 @@ def test_twist_mux_scenarios(tmp_path: Path, ros_domain_id: int) -> None:
         own = world.wait_for_message(t2, time.monotonic())
         time.sleep(0.5)
         assert all(m == t2 for m in world.since(own)), "input3 (10) is not masked by lock_2 (10)"
+        status = world.status_after(time.monotonic())  # as twist_mux reports it
+        assert status["current priority"] == "10"
+        assert status["lock locks.emergency_10"] == " locked (listening to lock_2 @ 0.000000s with priority #10)"
+        assert status["lock locks.emergency_255"].startswith(" free")
+        assert status["velocity topics.input1"] == " masked (listening to vel_1 @ 0.700000s with priority #5)"
+        assert status["velocity topics.input3"].startswith(" unmasked")
+        assert status["active"] == "input3"
         world.stop("vel_3")
         world.pub("lock_2", FALSE)
         world.wait_for_message(t1, time.monotonic(), timeout=3.0)

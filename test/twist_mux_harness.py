@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -49,6 +50,7 @@ class RatePublishers:
         self.lock = threading.Lock()
         self.received: list[tuple[float, Any]] = []  # (monotonic receipt time, message)
         self.active: list[tuple[float, str]] = []
+        self.status: tuple[float, dict[str, str]] = (0.0, {})  # the latest "twist_mux: Twist mux status"
         # inputs carry the output's type, as in twist_mux (use_stamped switches both)
         self.stamped = output_type is TwistStamped
         types = {"vel_1": output_type, "vel_2": output_type, "vel_3": output_type, "lock_1": Bool, "lock_2": Bool}
@@ -56,6 +58,7 @@ class RatePublishers:
         self._repeat: dict[str, tuple[Any, float, float]] = {}  # topic -> (message, period, next time)
         self.node.create_subscription(output_type, "command", self._on_command, RELIABLE)
         self.node.create_subscription(String, "mixer/active", self._on_active, LATCHED)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self.node.create_timer(0.005, self._tick)
         self.executor = SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
@@ -94,6 +97,18 @@ class RatePublishers:
     def _on_active(self, msg: String) -> None:
         with self.lock:
             self.active.append((time.monotonic(), msg.data))
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "twist_mux: Twist mux status":
+                with self.lock:
+                    self.status = (time.monotonic(), {kv.key: kv.value for kv in status.values})
+
+    def status_after(self, since: float, timeout: float = 3.0) -> dict[str, str]:
+        """The first twist_mux status received after `since` (1 Hz, as twist_mux's)."""
+        self.wait_for(lambda: self.status[0] > since, timeout, "the Twist mux status")
+        with self.lock:
+            return dict(self.status[1])
 
     def since(self, start: float, end: float = float("inf")) -> list[Any]:
         with self.lock:

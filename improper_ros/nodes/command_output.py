@@ -1,9 +1,9 @@
 """What the mixer publishes on `command`: its type, the conversion into it, the zero command.
 
 With twist commands (or no controllers, the twist_mux case) the output is
-twist_mux's: geometry_msgs/TwistStamped with `use_stamped` (the default, as in
-twist_mux since 4.4 and the Jazzy stack it feeds: diff_drive_controller takes
-TwistStamped, Nav2 has moved to it), else Twist; override inputs carry that
+twist_mux's: geometry_msgs/TwistStamped with `use_stamped` (the default, as
+twist_mux's now, and what the Jazzy stack it feeds expects: diff_drive_controller
+takes TwistStamped, Nav2 has moved to it), else Twist; override inputs carry that
 type and controllers publishing the other twist type are converted. A
 converted or zero TwistStamped carries the current time in its header. Any
 other command type is forwarded as it is, and overrides must carry it too;

@@ -10,27 +10,23 @@ Measured (`python -m pytest test/test_dwell_keeps_a_controller_and_still_converg
 22,000, 25,000, 21,000, 40,000 and 17,000 ticks (1,700-4,000 decisions), median 22,000, with about
 4,900 switches; with k = 1 (run_queue_with_dwell(seed, 1, 100_000)) after 6,600, 46,100, 6,000,
 4,200 and 2,700 ticks, median 6,000, with about 49,700 switches. Bounds: the median within 45,000,
-every seed within 80,000.
+every seed within 80,000. Over more seeds and the spread after the first entry:
+bench/dwell_convergence.py.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.decision_chain import DecisionChain, decision_discount
-from improper_ros.core.learners import make_learner
 from improper_ros.core.mixer_core import MixerCore
 from improper_ros.core.pairing import Transition
-from improper_ros.envs.queues import QueueNetwork, QueueNetworkConfig
-from improper_ros.policies.queue_policies import make_queue_policy
+from improper_ros.experiments.paper.dwell_run import run_queue_with_dwell, settled_at
 
 GAMMA = 0.9
 HOLD = 10
-BAND = 0.05
 
 
 def transition(tick: int, reward: float, done: bool = False) -> Transition:
@@ -79,41 +75,13 @@ def test_a_sampled_controller_is_kept_hold_ticks_and_a_stale_one_is_not() -> Non
     assert last.command == other.upper()
 
 
-def run_queue_with_dwell(seed: int, hold_ticks: int, ticks: int) -> tuple[np.ndarray, np.ndarray]:
-    """(controller forwarded per tick, pi(serve0) after each tick) of the lock-step loop through MixerCore."""
-    env = QueueNetwork(QueueNetworkConfig(rates=(0.4, 0.4)), seed=seed)
-    policies = [make_queue_policy(spec, env.schedules) for spec in ("serve:0", "serve:1")]
-    settings = {"discount": decision_discount(GAMMA, hold_ticks), "theta_init": [math.log(4.0), 0.0]}
-    learner = make_learner("nac", 2, env.num_queues, settings)
-    core = MixerCore(["serve0", "serve1"], learner, seed=seed, command_timeout=1e9, hold_ticks=hold_ticks,
-                     discount=GAMMA)
-    selected, pi = np.empty(ticks, dtype=int), np.empty(ticks)
-    state = env.reset()
-    for t in range(ticks):
-        for name, policy in zip(core.controllers, policies, strict=True):
-            core.on_command(name, policy(state), t * 1e-3)
-        decision = core.on_state(np.asarray(state, dtype=float), t * 1e-3, stamp=t + 1)
-        selected[t] = decision.controller
-        reward, state = env.step(decision.command)
-        core.on_reward(reward)
-        pi[t] = learner.probabilities()[0]
-    assert core.chain.cut == 0
-    return selected, pi
-
-
-def settled_at(pi: np.ndarray, target: float = 0.5) -> int | None:
-    """The tick from which pi stays within BAND of target to the end; None if it is outside at the end."""
-    outside = np.flatnonzero(np.abs(pi - target) >= BAND)
-    if outside.size and outside[-1] == pi.size - 1:
-        return None
-    return 0 if outside.size == 0 else int(outside[-1] + 1)
-
-
 @pytest.mark.slow
 def test_queue_mixture_with_hold_ticks_10_enters_and_holds_the_band() -> None:
     settled = []
     for seed in range(5):
-        selected, pi = run_queue_with_dwell(seed, HOLD, 100_000)
+        run = run_queue_with_dwell(seed, HOLD, 100_000)
+        selected, pi = run.selected, run.pi
+        assert run.decisions_cut == 0
         runs = np.diff(np.flatnonzero(np.diff(selected) != 0))
         assert runs.min() >= HOLD, f"seed {seed}: a switch within {runs.min()} ticks"
         assert abs(pi[0] - 0.8) < 0.01

@@ -1,18 +1,18 @@
 """Dwell through ROS: the queue demo (queue_sim, serve0, serve1, the mixer, the recorder as processes)
-with hold_ticks 10. Counted from mixer/selected, the mixer switches at most once per 10 ticks;
-pi(serve0) goes from 0.8 into |pi - 0.5| < 0.05 and stays there to the end.
+with hold_ticks 10. Counted from mixer/selected, the mixer switches at most once per 10 ticks, and
+the run is the in-process twin's (test_dwell_keeps_a_controller_and_still_converges.py, seed 0)
+tick for tick: same controller forwarded, same pi, so pi(serve0) goes from 0.8 into
+|pi - 0.5| < 0.05 at the twin's tick and stays there to the end.
 
-mixer/selected, mixer/probabilities and /diagnostics are counted by a listener in this process
-(the demo's recorder, writing MCAP on two loaded cores, lost 0.3% of them in one run; a lost
-sample would shorten a run between switches).
+The twin never declares a controller stale and never sees a re-sent state, so here neither may
+happen: command_timeout and queue_sim's resend_period are an hour (with the demo's 0.5 s and 2 s,
+a run on two cores loaded to 11 had controllers miss their deadline and the sampling went another
+way). mixer/selected, mixer/probabilities and /diagnostics are counted by a listener in this
+process (the demo's recorder, writing MCAP on the loaded cores, lost 0.3% of them in one run).
 
-Measured (2 loaded cores): 40,000 steps took 114 s; the shortest run between switches was 10
-ticks; pi settled for good at tick 22,000, the same tick as the in-process twin
-(test_dwell_keeps_a_controller_and_still_converges.py, seed 0): lock-step pairing makes the ROS
-run replay the in-process one. Under heavier load a controller missed the 0.5 s command_timeout
-(9 and 10 stale ticks), the sampling went another way from tick 2,060 and pi left the band last at
-tick 29,679; in-process, 10 seeds settle by 17,000-40,000. Here command_timeout is 1.5 s (below
-queue_sim's 2 s resend), and the assertion is settled by tick 45,000 of 50,000 (2x the twin's).
+Measured (2 loaded cores): 40,000 steps in 114 s; the shortest run between two switches 10 ticks;
+pi settled for good at tick 22,000, the twin's. Asserted over 30,000 steps: the twin exactly, and
+settled by 27,000.
 """
 
 from __future__ import annotations
@@ -31,10 +31,11 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Float64MultiArray, Int32  # noqa: E402
 
 from improper_ros.experiments.demos.queue_demo import run_queue_demo  # noqa: E402
+from improper_ros.experiments.paper.dwell_run import run_queue_with_dwell  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-STEPS = 50_000
+STEPS = 30_000
 HOLD = 10
 KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -70,7 +71,8 @@ def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     listener = Listener(ros_domain_id)
     try:
         run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
-                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
+                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "3600.0"},
+                       sim_parameters={"resend_period": "3600.0"})
     finally:
         listener.close()
     selected, pi, reported = listener.selected, np.asarray(listener.pi), listener.reports
@@ -80,6 +82,9 @@ def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     # the diagnostics count the same switches (the last report may precede the last ticks by < 1 s)
     assert switches.size - 100 <= int(reported[-1]["switches"]) <= switches.size <= STEPS // HOLD
     assert any(float(r["switches_per_second"]) > 0 for r in reported)
+    twin = run_queue_with_dwell(0, HOLD, STEPS)
+    assert selected == twin.selected.tolist(), "the ROS run forwarded another controller than its twin"
+    np.testing.assert_allclose(pi, twin.drawn_from, atol=1e-9)
     assert abs(pi[0] - 0.8) < 0.01
     outside = np.flatnonzero(np.abs(pi - 0.5) >= 0.05)
-    assert outside[-1] + 1 <= 45_000, f"pi(serve0) left the band at tick {outside[-1]}"
+    assert outside[-1] + 1 <= 27_000, f"pi(serve0) left the band at tick {outside[-1]}"

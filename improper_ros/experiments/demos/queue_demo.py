@@ -39,9 +39,10 @@ def new_run_dir(root: Path) -> Path:
 
 
 def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storage: str = "mcap",
-                   timeout: float | None = None, mixer_parameters: dict[str, str] | None = None) -> dict[str, Any]:
-    """Run the graph for `steps` slots; returns the report's summary. mixer_parameters: -p name:=value
-    on top of config/queue_demo.yaml (e.g. {"hold_ticks": "10"})."""
+                   timeout: float | None = None, mixer_parameters: dict[str, str] | None = None,
+                   sim_parameters: dict[str, str] | None = None) -> dict[str, Any]:
+    """Run the graph for `steps` slots; returns the report's summary. mixer_parameters and
+    sim_parameters: -p name:=value on top of config/queue_demo.yaml (e.g. {"hold_ticks": "10"})."""
     # The ROS wheels re-exec python on the first rclpy import: do it before any side effect.
     import rclpy  # noqa: F401
 
@@ -60,14 +61,13 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
         for name in ("serve0", "serve1"):
             processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
                                          domain_id, logs / f"{name}.log", name))
-        extra = [a for name, value in (mixer_parameters or {}).items() for a in ("-p", f"{name}:={value}")]
-        processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *extra], domain_id,
-                                     logs / "mixer.log", "mixer"))
+        processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *_overrides(mixer_parameters)],
+                                     domain_id, logs / "mixer.log", "mixer"))
         time.sleep(2.0)  # let the recorder discover every topic before the first state
         # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
         # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
         sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
-                                             "-p", "min_subscribers:=4"],
+                                             "-p", "min_subscribers:=4", *_overrides(sim_parameters)],
                           domain_id, logs / "queue_sim.log", "queue_sim")
         processes.append(sim)
         started = time.monotonic()
@@ -87,6 +87,10 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     summary = write_report(run / "bag", run)
     summary["run_dir"] = str(run)
     return summary
+
+
+def _overrides(parameters: dict[str, str] | None) -> list[str]:
+    return [a for name, value in (parameters or {}).items() for a in ("-p", f"{name}:={value}")]
 
 
 class TickCounter:

@@ -1,14 +1,15 @@
 """Dwell through ROS: the queue demo (queue_sim, serve0, serve1, the mixer, the recorder as processes)
 with hold_ticks 10. Counted from mixer/selected, the mixer switches at most once per 10 ticks, and
-the run is the in-process twin's (test_dwell_keeps_a_controller_and_still_converges.py, seed 0)
-tick for tick: same controller forwarded, same pi, so pi(serve0) goes from 0.8 into
-|pi - 0.5| < 0.05 at the twin's tick and stays there to the end.
+the run is its in-process twin's (experiments/paper/dwell_run.py, seed 0) tick for tick: the same
+controller forwarded, the same pi, so pi(serve0) goes from 0.8 into |pi - 0.5| < 0.05 at the
+twin's tick and stays there to the end.
 
 The twin never declares a controller stale and never sees a re-sent state, so here neither may
-happen: command_timeout and queue_sim's resend_period are an hour (with the demo's 0.5 s and 2 s,
-a run on two cores loaded to 11 had controllers miss their deadline and the sampling went another
-way). mixer/selected, mixer/probabilities and /diagnostics are counted by a listener in this
-process (the demo's recorder, writing MCAP on the loaded cores, lost 0.3% of them in one run).
+happen: command_timeout and queue_sim's resend_period are an hour. With a command_timeout of 0.5 s
+or 1.5 s, runs on two cores at load averages of 9-11 had controllers miss their deadline and the
+sampling went another way. mixer/selected, mixer/probabilities and /diagnostics are counted by a
+listener in this process (the demo's recorder, writing MCAP on the loaded cores, lost 0.3% of
+them in one run).
 
 Measured (2 loaded cores): 40,000 steps in 114 s; the shortest run between two switches 10 ticks;
 pi settled for good at tick 22,000, the twin's. Asserted over 30,000 steps: the twin exactly, and

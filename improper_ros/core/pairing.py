@@ -11,8 +11,8 @@ answer to the current state. Topics are delivered in order *within* a topic
   whether it arrives before or after s_{k+1}. A reward that arrives while no
   forwarded selection awaits one (before the first tick, after a restart)
   belongs to no transition of ours and is dropped. A tick whose command was
-  forwarded but must not be learned from (an override's, a held tick's) still awaits
-  its reward, so that reward cannot slide onto the next learned tick; the
+  forwarded but must not be learned from (an override's) still awaits its
+  reward, so that reward cannot slide onto the next learned tick; the
   transition is consumed and discarded instead. A lock-step simulator steps
   once per command it hears, so an override forwarded on a tick that already
   has a command (event-driven, between two states) is one more step: it
@@ -22,9 +22,10 @@ answer to the current state. Topics are delivered in order *within* a topic
   any number of states (a controller that was not chosen may be slow) but
   cannot be more than one state ahead of the newest state that can exist, so
   labels are capped there (the newest the mixer has seen, or later when
-  forwarded overrides have stepped the simulator). This needs controllers that answer each state
-  once (the package's controllers ignore a re-sent state with the same
-  stamp); a controller that went stale restarts its numbering when it speaks.
+  forwarded overrides have stepped the simulator). This needs controllers
+  that answer each state once (the package's controllers ignore a re-sent
+  state with the same stamp); a controller that went stale restarts its
+  numbering when it speaks.
 """
 
 from __future__ import annotations

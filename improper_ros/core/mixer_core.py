@@ -221,11 +221,12 @@ class MixerCore:
                 return self._forward(tick, index, probs, answer, now)
         return None
 
-    def on_override_forward(self, now: float) -> None:
-        """The node forwarded an override input's message (or a zero command) instead of the mixture."""
+    def on_override_forward(self, now: float, held: Hold | None = None) -> None:
+        """The node forwarded an override input's message (or a zero command) instead of the mixture;
+        `held`: who holds the mixture off, if the caller knows (else the gate is asked)."""
         self._waiting = None
         self._dwell = None
-        held = self.hold(now)
+        held = held or self.hold(now)
         if held is not None:
             self._held = held
         self.counters.override_steps += 1

@@ -144,7 +144,7 @@ class MixerArbitration:
             self._publish(msg)
             self.forwarded[name] += 1
             if self.mixture is not None:
-                self.mixture.on_override_forward(now)
+                self.mixture.on_override_forward(now, Hold("overridden", name))
         self.refresh(now, fresh)
 
     def _on_lock(self, name: str, msg: Bool) -> None:

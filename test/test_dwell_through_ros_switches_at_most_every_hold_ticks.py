@@ -1,19 +1,21 @@
 """Dwell through ROS: the queue demo (queue_sim, serve0, serve1, the mixer, the recorder as processes)
-with hold_ticks 10. Counted from mixer/selected, the mixer switches at most once per 10 ticks, and
-the run is its in-process twin's (experiments/paper/dwell_run.py, seed 0) tick for tick: the same
-controller forwarded, the same pi, so pi(serve0) goes from 0.8 into |pi - 0.5| < 0.05 at the
-twin's tick and stays there to the end.
+with hold_ticks 10, counted from mixer/selected by a listener in this process.
 
-The twin never declares a controller stale and never sees a re-sent state, so here neither may
-happen: command_timeout and queue_sim's resend_period are an hour. With a command_timeout of 0.5 s
-or 1.5 s, runs on two cores at load averages of 9-11 had controllers miss their deadline and the
-sampling went another way. mixer/selected, mixer/probabilities and /diagnostics are counted by a
-listener in this process (the demo's recorder, writing MCAP on the loaded cores, lost 0.3% of
-them in one run).
+- The mixer switches at most once per 10 ticks; the only exception is a decision cut short because
+  its controller missed its deadline (the mixer never waits on a dead controller), so every
+  shorter run is matched by a cut reported in /diagnostics (`decisions_cut`).
+- pi(serve0) enters |pi - 0.5| < 0.05 from 0.8 within 26,000 ticks (in-process, 30 seeds:
+  4,000-13,000, bench/dwell_convergence.py).
+- With no controller stale and no decision cut, the run is its in-process twin's
+  (experiments/paper/dwell_run.py, seed 0) tick for tick, the same controllers and the same pi,
+  so pi settles for good at the twin's tick (22,000; asserted: by 27,000).
 
-Measured (2 loaded cores): 40,000 steps in 114 s; the shortest run between two switches 10 ticks;
-pi settled for good at tick 22,000, the twin's. Asserted over 30,000 steps: the twin exactly, and
-settled by 27,000.
+Measured (2 loaded cores): 40,000 steps in 114 s, shortest run 10 ticks, settled at tick 22,000 as
+the twin. Runs at load averages of 9-11 lost a controller answer now and then (one in about
+10,000 states; with an hour's command_timeout the loop then waited for ever): the mixer resampled
+after the deadline and the run left the twin (e.g. from tick 2,060), hence the two cases.
+command_timeout here is 1.5 s, below queue_sim's 2 s re-send. The demo's recorder lost 0.3% of
+the messages in one loaded run, so this process counts them itself.
 """
 
 from __future__ import annotations
@@ -72,20 +74,25 @@ def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     listener = Listener(ros_domain_id)
     try:
         run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
-                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "3600.0"},
-                       sim_parameters={"resend_period": "3600.0"})
+                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
     finally:
         listener.close()
-    selected, pi, reported = listener.selected, np.asarray(listener.pi), listener.reports
+    selected, pi, last = listener.selected, np.asarray(listener.pi), listener.reports[-1]
     assert len(selected) == len(pi) == STEPS
-    switches = np.flatnonzero(np.diff(selected) != 0)
-    assert np.diff(switches).min() >= HOLD and switches[0] + 1 >= HOLD, "a switch within hold_ticks ticks"
+    runs = np.diff(np.r_[-1, np.flatnonzero(np.diff(selected) != 0)])
+    cut = int(last["decisions_cut"])
+    assert np.count_nonzero(runs < HOLD) <= cut, f"switches within {HOLD} ticks: {runs[runs < HOLD]}, cut {cut}"
     # the diagnostics count the same switches (the last report may precede the last ticks by < 1 s)
-    assert switches.size - 100 <= int(reported[-1]["switches"]) <= switches.size <= STEPS // HOLD
-    assert any(float(r["switches_per_second"]) > 0 for r in reported)
-    twin = run_queue_with_dwell(0, HOLD, STEPS)
-    assert selected == twin.selected.tolist(), "the ROS run forwarded another controller than its twin"
-    np.testing.assert_allclose(pi, twin.drawn_from, atol=1e-9)
+    switches = runs.size - 1
+    assert switches - 100 <= int(last["switches"]) <= switches <= STEPS // HOLD + cut
+    assert any(float(r["switches_per_second"]) > 0 for r in listener.reports)
     assert abs(pi[0] - 0.8) < 0.01
-    outside = np.flatnonzero(np.abs(pi - 0.5) >= 0.05)
-    assert outside[-1] + 1 <= 27_000, f"pi(serve0) left the band at tick {outside[-1]}"
+    inside = np.flatnonzero(np.abs(pi - 0.5) < 0.05)
+    assert inside.size and inside[0] <= 26_000, "pi(serve0) never entered the band"
+    stale = int(last["stale_serve0"]) + int(last["stale_serve1"])
+    if cut == 0 and stale == 0:
+        twin = run_queue_with_dwell(0, HOLD, STEPS)
+        assert selected == twin.selected.tolist(), "the ROS run forwarded another controller than its twin"
+        np.testing.assert_allclose(pi, twin.drawn_from, atol=1e-9)
+        outside = np.flatnonzero(np.abs(pi - 0.5) >= 0.05)
+        assert outside[-1] + 1 <= 27_000, f"pi(serve0) left the band at tick {outside[-1]}"

@@ -83,7 +83,7 @@ def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     cut = int(last["decisions_cut"])
     assert np.count_nonzero(runs < HOLD) <= cut, f"switches within {HOLD} ticks: {runs[runs < HOLD]}, cut {cut}"
     # the diagnostics count the same switches (the last report may precede the last ticks by < 1 s)
-    switches = runs.size - 1
+    switches = runs.size  # one run ends at each switch
     assert switches - 100 <= int(last["switches"]) <= switches <= STEPS // HOLD + cut
     assert any(float(r["switches_per_second"]) > 0 for r in listener.reports)
     assert abs(pi[0] - 0.8) < 0.01

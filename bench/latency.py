@@ -1,4 +1,5 @@
-"""State -> command latency (p50/p99/max), loop rate and mixer CPU per tick: relays vs the mixer at M = 1..16.
+"""State -> command latency (p50/p99/max), loop rate and mixer CPU per tick: relays vs the mixer at M = 1..16,
+and the override path (a twist_mux input winning over the mixture).
 
     .venv/bin/python bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 

@@ -1,7 +1,7 @@
 """The mixer as a managed node, driven over DDS through its lifecycle services as `ros2 lifecycle set`
-drives it: unconfigured and inactive it forwards nothing (only the fallback with
-inactive_fallback) and learns nothing; deactivate/activate keeps the learned weights; shutdown
-writes the checkpoint.
+drives it: unconfigured and inactive it forwards nothing (with inactive_fallback only its twist_mux
+inputs: here a fallback input below the mixture) and learns nothing; deactivate/activate keeps the
+learned weights; shutdown writes the checkpoint.
 
 Real processes: two queue_controllers (c0 always answers 0, c1 always 1) and a timer-mode mixer
 started with autostart:=false; the test process publishes state and reward at 50 Hz.
@@ -57,7 +57,10 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
     harness = Harness(ros_domain_id)
     processes = [controller(f"c{i}", i, ros_domain_id, tmp_path) for i in range(2)]
     processes.append(mixer(ros_domain_id, tmp_path, {
-        "controllers": "[c0,c1]", "fallback_controller": "c1", "autostart": "false", "algorithm": "exp3",
+        "controllers": "[c0,c1]", "autostart": "false", "algorithm": "exp3",
+        # the twist_mux way to a fallback: an input below the mixture, on c1's topic
+        "mixture_priority": "10", "topics.fallback.topic": "controllers/c1/command",
+        "topics.fallback.timeout": "0.5", "topics.fallback.priority": "1",
         "exp3_learning_rate": str(LEARNING_RATE), "exp3_exploration": str(EXPLORATION),
         "checkpoint_path": str(checkpoint), "checkpoint_period": "100000",
     }))

@@ -23,7 +23,9 @@ INVALID = [
     ("algorithm", "sarsa"),
     ("fixed_probabilities", [0.5, 0.6, 0.1]),
     ("fixed_probabilities", [0.5, 0.5]),
-    ("fallback_controller", "nobody"),
+    ("mixture_priority", 0),  # twist_mux's priority 0 never wins
+    ("mixture_priority", 256),
+    ("hold_ticks", 5),  # read-only: the learner's discount depends on it
     ("command_limits", [1.0, -1.0]),
     ("controllers", ["c0", "c0"]),
     ("controller_timeouts", ["c9:1.0"]),
@@ -48,6 +50,7 @@ def test_invalid_values_rejected_and_live_changes_applied(tmp_path: Path) -> Non
         assert harness.get_parameter("actor_step_size") == 0.25
         assert harness.set_parameter("learning_enabled", False)[0]
         assert harness.set_parameter("command_timeout", 0.2)[0]
+        assert harness.set_parameter("mixture_priority", 20)[0] and harness.get_parameter("mixture_priority") == 20
 
         assert harness.set_parameter("fixed_probabilities", [1.0, 0.0, 0.0])[0]
         assert harness.set_parameter("algorithm", "fixed")[0]

@@ -4,10 +4,10 @@ Nav2-style bring-up drives nodes through the lifecycle state machine (rclpy.life
 creates its parameters, subscriptions and publishers when it is constructed, as an unmanaged node
 would; its lifecycle state decides whether it forwards and learns:
 
-| state                             | forwards                                          | learns |
-|-----------------------------------|---------------------------------------------------|--------|
-| unconfigured, inactive, finalized | nothing (`inactive_fallback: true`: the fallback) | no     |
-| active                            | the controller sampled from pi                    | yes    |
+| state                             | forwards                                                      | learns |
+|-----------------------------------|---------------------------------------------------------------|--------|
+| unconfigured, inactive, finalized | nothing (`inactive_fallback: true`: the twist_mux inputs)     | no     |
+| active                            | the winning twist_mux input, or the controller sampled from pi | yes    |
 
 Deactivate keeps theta and the critic in memory, so activate continues from them. Cleanup and
 shutdown write the checkpoint (`checkpoint_path`), so the learning survives what comes next.
@@ -15,8 +15,11 @@ With `autostart` (the default) the mixer configures and activates itself at star
 `ros2 run improper_ros mixer` behaves as before; `autostart: false` leaves it unconfigured until a
 lifecycle manager (or `ros2 lifecycle set`) brings it up.
 
-Not active is implemented as MixerCore.suspended: the core then behaves as while a lock is engaged
-(fallback or nothing, every transition unlearned, rewards still consumed so pairing stays in step).
+Not active is implemented as MixerCore.suspended (the learned mixture is held as by a lock: it
+forwards nothing, every transition is unlearned, rewards are still consumed so pairing stays in
+step) and MixerArbitration.set_suspended (no twist_mux input is forwarded, unless
+`inactive_fallback`: a fallback in the twist_mux model is an input below the mixture, so with it
+the inputs keep their twist_mux behaviour while only the learning mixer is off).
 """
 
 from __future__ import annotations
@@ -33,8 +36,8 @@ SUCCESS = TransitionCallbackReturn.SUCCESS
 class MixerLifecycle(ManagedEntity):
     """The mixer node's managed entity: gates forwarding and learning by lifecycle state.
 
-    Needs from the node: `core` (MixerCore), `save_checkpoint()` and the `checkpoint_path`
-    parameter.
+    Needs from the node: `core` (MixerCore, None without learned controllers), `arbitration`
+    (MixerArbitration), `save_checkpoint()` and the `checkpoint_path` parameter.
     """
 
     def __init__(self, node: LifecycleNode) -> None:
@@ -50,7 +53,8 @@ class MixerLifecycle(ManagedEntity):
             node,
             "inactive_fallback",
             False,
-            "while not active, forward the fallback_controller's commands (true) or nothing (false)",
+            "while not active, keep forwarding the twist_mux inputs (topics.*: e.g. a fallback below the "
+            "mixture) (true) or forward nothing (false); the learned mixture forwards nothing either way",
         )
         self.state = "unconfigured"
         self._suspend()
@@ -71,11 +75,13 @@ class MixerLifecycle(ManagedEntity):
         """'' when active, else what the mixer does meanwhile (for /diagnostics)."""
         if self.active:
             return ""
-        meanwhile = "only the fallback" if self.node.core.suspended == "fallback" else "nothing"
+        meanwhile = "only the twist_mux inputs" if self.node.get_parameter("inactive_fallback").value else "nothing"
         return f"lifecycle state {self.state}: forwarding {meanwhile}, learning nothing"
 
     def _suspend(self) -> None:
-        self.node.core.suspended = "fallback" if self.node.get_parameter("inactive_fallback").value else "silent"
+        if self.node.core is not None:
+            self.node.core.suspended = True
+        self.node.arbitration.set_suspended(not self.node.get_parameter("inactive_fallback").value)
 
     def _on_parameters(self, parameters: list[Parameter]) -> None:
         if not self.active and any(p.name == "inactive_fallback" for p in parameters):
@@ -99,7 +105,9 @@ class MixerLifecycle(ManagedEntity):
         return self._enter("inactive", "configured; activate to forward and learn")
 
     def on_activate(self, state: LifecycleState) -> TransitionCallbackReturn:
-        self.node.core.suspended = None
+        if self.node.core is not None:
+            self.node.core.suspended = False
+        self.node.arbitration.set_suspended(False)
         return self._enter("active", "forwarding and learning")
 
     def on_deactivate(self, state: LifecycleState) -> TransitionCallbackReturn:

@@ -4,6 +4,10 @@ relay_mM relays one of M answering controllers: the same process load as
 mixer_mM, so mixer_mM/relay_mM is the mixer's own cost (see CONFIGS). The
 per-M table adds the mixer's own CPU per tick (from /proc, over the paced
 phase); TARGETS are checked in the same run.
+The override graph is the joystick path: a mixer learning over controller c1
+whose twist_mux input on c0's topic (priority 100, timeout 0: it never
+expires) pre-empts the mixture, so every command is an override message
+forwarded from its own callback; override/relay_m2 is its cost at the same load.
 
 Each graph runs as real processes on its own ROS domain: M queue controllers
 (serve:0, one Int32 answer per state) and either `relay_node` (forwards
@@ -67,7 +71,8 @@ class Graph:
 
 
 def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> Graph:
-    """kind "relay" (controller 0 relayed) or "mixer" (NAC over all controllers)."""
+    """kind "relay" (controller 0 relayed), "mixer" (NAC over all controllers) or "override" (NAC over
+    all but controller 0, whose topic is a twist_mux input above the mixture)."""
     # children must import this checkout, not whatever copy is installed in the venv
     os.environ["PYTHONPATH"] = os.pathsep.join([str(REPO_ROOT), *filter(None, [os.environ.get("PYTHONPATH")])])
     names = [f"c{i}" for i in range(controllers)]
@@ -82,6 +87,15 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
     ]
     if kind == "relay":
         target = NodeProcess("relay_node", ["-p", f"controller:={names[0]}"], domain_id, log_dir / "relay.log")
+    elif kind == "override":
+        override = [f"topics.{names[0]}.topic:=controllers/{names[0]}/command", f"topics.{names[0]}.timeout:=0.0",
+                    f"topics.{names[0]}.priority:=100"]
+        target = NodeProcess(
+            "mixer_node",
+            [a for p in [f"controllers:=[{','.join(names[1:])}]", "algorithm:=nac", *override] for a in ("-p", p)],
+            domain_id,
+            log_dir / "mixer.log",
+        )
     else:
         target = NodeProcess(
             "mixer_node",
@@ -90,6 +104,8 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
             log_dir / "mixer.log",
         )
     label = f"{kind}_m{controllers}" if kind == "mixer" or controllers > 1 else kind
+    if kind == "override":
+        label = "override"
     return Graph(label, [*processes, target], target)
 
 
@@ -219,11 +235,12 @@ def summarise(latencies: list[float], missed: int, sent: int, loop_hz: float) ->
 # the least a multiplexer in rclpy can do.
 PER_M = (1, 2, 4, 8, 16)
 CONFIGS = (("relay", "relay", 1), ("relay_m2", "relay", 2), ("relay_m8", "relay", 8),
-           *((f"mixer_m{m}", "mixer", m) for m in PER_M))
+           *((f"mixer_m{m}", "mixer", m) for m in PER_M), ("override", "override", 2))
 # ceilings on p50/p99 and a floor on the loop rate ("max_loop_hz"), per ratio (issue 12)
 SAME_LOAD = {"p50_us": 1.10, "p99_us": 1.2, "max_loop_hz": 0.9}
 TARGETS = {"mixer_m2/relay_m2": SAME_LOAD, "mixer_m8/relay_m8": SAME_LOAD, "mixer_m8/relay": {"p50_us": 2.0}}
-RATIOS = (("mixer_m2", "relay_m2"), ("mixer_m8", "relay_m8"), ("mixer_m8", "relay"), ("mixer_m2", "relay"))
+RATIOS = (("mixer_m2", "relay_m2"), ("mixer_m8", "relay_m8"), ("mixer_m8", "relay"), ("mixer_m2", "relay"),
+          ("override", "relay"), ("override", "relay_m2"))
 ROUNDS = 10  # turns per graph, for the paced and for the flat-out phase
 RATIO_KEYS = ("p50_us", "p99_us", "max_us", "max_loop_hz", "cpu_us_per_tick")
 

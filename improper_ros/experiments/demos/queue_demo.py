@@ -41,9 +41,12 @@ def new_run_dir(root: Path) -> Path:
 
 
 def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs: Path, domain_id: int,
-                      seed: int = 0, storage: str = "mcap", params_file: Path | None = None) -> NodeProcess:
+                      seed: int = 0, storage: str = "mcap", params_file: Path | None = None,
+                      mixer_parameters: dict[str, str] | None = None,
+                      sim_parameters: dict[str, str] | None = None) -> NodeProcess:
     """Recorder, serve0, serve1 and the mixer, then queue_sim (returned) once they are up; each
-    started process is appended to `processes` at once, so the caller can stop them on any failure."""
+    started process is appended to `processes` at once, so the caller can stop them on any failure.
+    mixer_parameters / sim_parameters: -p name:=value on top of the params file."""
     params = ["--params-file", str(params_file or package_config("queue_demo.yaml"))]
     processes.append(NodeProcess("recorder_node", [
         "-p", f"topics:=[{', '.join(DEMO_TOPICS)}]", "-p", f"output:={bag}",
@@ -51,21 +54,23 @@ def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs:
     for name in ("serve0", "serve1"):
         processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
                                      domain_id, logs / f"{name}.log", name))
-    processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}"], domain_id,
-                                 logs / "mixer.log", "mixer"))
+    processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *_overrides(mixer_parameters)],
+                                 domain_id, logs / "mixer.log", "mixer"))
     time.sleep(2.0)  # let the recorder discover every topic before the first state
     # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
     # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
     sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
-                                         "-p", "min_subscribers:=4"],
+                                         "-p", "min_subscribers:=4", *_overrides(sim_parameters)],
                       domain_id, logs / "queue_sim.log", "queue_sim")
     processes.append(sim)
     return sim
 
 
 def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storage: str = "mcap",
-                   timeout: float | None = None) -> dict[str, Any]:
-    """Run the graph for `steps` slots; returns the report's summary."""
+                   timeout: float | None = None, mixer_parameters: dict[str, str] | None = None,
+                   sim_parameters: dict[str, str] | None = None) -> dict[str, Any]:
+    """Run the graph for `steps` slots; returns the report's summary. mixer_parameters and
+    sim_parameters: -p name:=value on top of config/queue_demo.yaml (e.g. {"hold_ticks": "10"})."""
     # The ROS wheels re-exec python on the first rclpy import: do it before any side effect.
     import rclpy  # noqa: F401
 
@@ -77,7 +82,8 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     processes: list[NodeProcess] = []
     counter = TickCounter(domain_id)
     try:
-        sim = start_queue_graph(processes, steps, run / "bag", logs, domain_id, seed, storage)
+        sim = start_queue_graph(processes, steps, run / "bag", logs, domain_id, seed, storage,
+                                mixer_parameters=mixer_parameters, sim_parameters=sim_parameters)
         started = time.monotonic()
         with tqdm(total=steps, desc="queue demo", unit="step", mininterval=1.0) as bar:
             while sim.alive():
@@ -95,6 +101,10 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     summary = write_report(run / "bag", run)
     summary["run_dir"] = str(run)
     return summary
+
+
+def _overrides(parameters: dict[str, str] | None) -> list[str]:
+    return [a for name, value in (parameters or {}).items() for a in ("-p", f"{name}:={value}")]
 
 
 class TickCounter:

@@ -97,7 +97,7 @@ def design(config: CartpoleDemoConfig) -> dict[str, np.ndarray]:
 
 def demo_config_file() -> Path:
     """config/cartpole_demo.yaml of this source tree when run from one, else the installed one."""
-    source = Path(__file__).resolve().parents[2] / "config" / "cartpole_demo.yaml"
+    source = Path(__file__).resolve().parents[3] / "config" / "cartpole_demo.yaml"
     return source if source.is_file() else package_config("cartpole_demo.yaml")
 
 

@@ -56,7 +56,7 @@ from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
 from improper_ros.nodes.hot_path import HotPathLoop, enable_hot_path
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-REPO_ROOT = Path(__file__).resolve().parents[2]
+REPO_ROOT = Path(__file__).resolve().parents[3]
 DOMAIN_BASE = 140  # 140-159 are this bench's (and the soak's) domains
 READY_TIMEOUT = 30.0  # seconds for discovery and the first answered state on a loaded machine
 

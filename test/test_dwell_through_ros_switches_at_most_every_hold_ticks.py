@@ -21,6 +21,7 @@ the messages in one loaded run, so this process counts them itself.
 from __future__ import annotations
 
 import threading
+import time
 from pathlib import Path
 
 import numpy as np
@@ -63,6 +64,17 @@ class Listener:
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         self.reports += [{kv.key: kv.value for kv in s.values} for s in msg.status if s.name == "improper_ros: mixer"]
 
+    def drain(self, quiet: float = 1.0, timeout: float = 15.0) -> None:
+        """Wait until nothing new has come for `quiet` s: what DDS still holds for us is taken first."""
+        deadline, last, since = time.monotonic() + timeout, -1, time.monotonic()
+        while time.monotonic() < deadline:
+            count = len(self.selected) + len(self.pi)
+            if count != last:
+                last, since = count, time.monotonic()
+            elif time.monotonic() - since >= quiet:
+                return
+            time.sleep(0.05)
+
     def close(self) -> None:
         self.executor.shutdown()
         self.thread.join(timeout=5)
@@ -75,6 +87,7 @@ def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     try:
         run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
                        mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
+        listener.drain()  # the graph has stopped; take what was still on its way to us
     finally:
         listener.close()
     selected, pi, last = listener.selected, np.asarray(listener.pi), listener.reports[-1]

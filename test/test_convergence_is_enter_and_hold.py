@@ -44,11 +44,21 @@ def test_entering_at_the_last_checkpoint_holds_nothing() -> None:
     p[-1] = 0.5
     assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit is None
     assert enter_and_hold(STEPS, _mixtures(p), TARGET, window=500).hit is None
-    p[-2] = 0.5
-    assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit == 1900
+    p[-4:] = 0.5  # from 1,700: before the phase's last tenth (1,800-2,000)
+    assert enter_and_hold(STEPS, _mixtures(p), TARGET).hit == 1700
 
 
 def test_median_counts_a_run_that_never_got_there_as_infinite() -> None:
     assert median_steps([100, None, 300]) == 300
     assert median_steps([100, None, None]) is None
     assert median_steps([]) is None
+
+
+def test_an_entry_in_the_phase_s_last_tenth_is_not_credited() -> None:
+    steps = list(range(0, 10_100, 100))  # a phase of 10,000 steps: entries from 9,000 on are late
+    p = np.full(len(steps), 0.8)
+    p[91:] = 0.5  # inside from 9,100 to the end: held, but only for the last 900 steps
+    assert enter_and_hold(steps, _mixtures(p), TARGET).hit is None
+    p[89:] = 0.5  # from 8,900: early enough
+    assert enter_and_hold(steps, _mixtures(p), TARGET).hit == 8_900
+    assert enter_and_hold(steps, _mixtures(p), TARGET, window=500).hit == 8_900

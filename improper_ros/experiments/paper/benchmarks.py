@@ -156,7 +156,7 @@ def dwell_lines(dwell: dict[str, Any]) -> list[str]:
     for name, row in dwell.items():
         if name == "settings":
             continue
-        lines.append(f"| {name.replace('_', ' ', 1).replace('hold ticks', 'hold_ticks:')} | "
+        lines.append(f"| hold_ticks: {name.rsplit('_', 1)[1]} | "
                      f"{cell(row['first_entry'], ',.0f')} | {cell(row['settled'], ',.0f')} | "
                      f"{cell(row['in_band_after_entry'], '.0%')} | {row['switches_per_tick']['median']:.3f} |")
     return lines

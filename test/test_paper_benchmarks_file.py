@@ -102,3 +102,20 @@ def test_ablation_json_becomes_the_ablation_table(tmp_path: Path) -> None:
     steps = f"{robust['median']:.0f}" if robust["median"] is not None else f"> {robust['budget']:.3g}"
     assert f"| robust (all add-ons) | {steps} ({robust['reached']}/1) | {robust['tail_ratio']:.3f} |" in text
     assert "| paper, phi = s / buffer | > 2e+03 (0/1) |" in text and "enter_and_hold" in text
+
+
+def test_dwell_json_becomes_the_dwell_table(tmp_path: Path) -> None:
+    stats = {"min": 400.0, "median": 500.0, "max": 600.0, "missing": 0}
+    never = {"min": None, "median": None, "max": None, "missing": 3}
+    dwell = {"hold_ticks_1": {"first_entry": stats, "settled": stats, "in_band_after_entry":
+                              {"min": 0.93, "median": 0.97, "max": 0.99, "missing": 0},
+                              "switches_per_tick": {"min": 0.49, "median": 0.498, "max": 0.5, "missing": 0}},
+             "hold_ticks_10": {"first_entry": stats, "settled": never, "in_band_after_entry": never,
+                               "switches_per_tick": {"min": 0.04, "median": 0.048, "max": 0.05, "missing": 0}},
+             "settings": {"seeds": 3, "ticks": 50_000}}
+    path = tmp_path / "dwell.json"
+    path.write_text(json.dumps(dwell))
+    text = write_benchmarks(tmp_path / "B.md", None, None, tmp_path / "missing.py", dwell_json=path)
+    assert "3 seeds of 50,000 ticks" in text
+    assert "| hold_ticks: 1 | 400-600 (median 500) | 400-600 (median 500) | 93%-99% (median 97%) | 0.498 |" in text
+    assert "| hold_ticks: 10 | 400-600 (median 500) | never (3 seeds) | never (3 seeds) | 0.048 |" in text

@@ -131,8 +131,9 @@ def run_ablation(seeds: int = 10, paper_budget: int = 1_000_000, rows: Sequence[
 
 HOLD_RULE = (
     "Steps: from the start until pi enters the band max_m |pi(m) - pi*(m)| < 0.05 and stays in it to the end "
-    "of the run (evaluate.convergence.enter_and_hold), median over the seeds; '> B' is the run length B "
-    "when the median seed never got there (a lower bound), with the seeds that did in brackets. Tail: mean "
+    "of the run (evaluate.convergence.enter_and_hold; an entry in the run's last tenth is not credited), median "
+    "over the seeds; '> B' is the run length B when the median seed never got there (a lower bound), with the "
+    "seeds that did in brackets. Tail: mean "
     "backlog over the last 20 % of the run relative to the best fixed mixture's on the same seeds and arrivals "
     "(< 1 is better than the best fixed mixture). * A row with restarts to rho (the paper's P_bar) empties the "
     "queues now and then, so its backlog is not one a continuing system could have: compare its steps, not "

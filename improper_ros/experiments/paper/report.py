@@ -50,8 +50,9 @@ def convergence_table(cases: dict[str, Any]) -> list[str]:
 CONVERGENCE_RULE = (
     "Steps to pi* count from the start of each rate phase (the switch) until max_m |pi(m) - pi*(m)| < 0.05 "
     "holds from a checkpoint to the phase's end (evaluate.convergence.enter_and_hold: enter the band and stay "
-    "in it, before the next switch or the end of the run); a run already inside the band at the phase's start "
-    "is not credited. Default = the robust variant (core.acil_variants) / SPGEConfig.fast() over the case's "
+    "in it, before the next switch or the end of the run); an entry in the phase's last tenth, or a run already "
+    "inside the band at the phase's start, is not credited. Default = the robust variant (core.acil_variants) "
+    "/ SPGEConfig.fast() over the case's "
     "whole schedule. Paper = variant paper (Alg. 2-3 exactly) / SPGEConfig(), run phase by phase as a "
     "stationary run with that phase's rates, started at the previous phase's pi* (a perfect tracker's state at "
     "the switch; phase 1: the case's start), with a budget of 100x the default's median for that phase, so "

@@ -24,6 +24,10 @@ TICK = 1.0 / 50.0
 LATENCY = 0.2
 
 
+def _log(logs: Path) -> str:
+    return (logs / "mixer.log").read_text(errors="replace")
+
+
 def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
     domain = domain_for(0)
     harness = Harness(domain)
@@ -45,6 +49,8 @@ def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
         )
         harness.wait_for(lambda: harness.diagnostic("fresh_c1") == "False", 3.0, "c1 reported stale")
         assert int(harness.diagnostic("stale_c1")) > 0
+        harness.wait_for(lambda: "controller c1: no command on /controllers/c1/command" in _log(tmp_path), 6.0,
+                         "the mixer's log names the stale controller")
         assert harness.diagnostic("stale_forwarded") == "0"
 
         (tmp_path / "restarted").mkdir()
@@ -52,6 +58,9 @@ def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
         restarted = time.monotonic()
         harness.wait_for_values({1}, since=restarted, timeout=15.0)
         assert harness.diagnostic("stale_forwarded") == "0"
+        harness.wait_for(lambda: "controller c1 answers again" in _log(tmp_path), 3.0,
+                         "the mixer's log says the controller is back")
+        assert "controller c0: no command" not in _log(tmp_path), "a live controller was called stale"
         assert mix.alive()
     finally:
         for process in reversed(processes):
@@ -91,4 +100,26 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         assert harness.diagnostic("stale_forwarded") == "0"
     finally:
         mix.stop()
+        harness.close()
+
+
+def test_a_misspelt_controller_is_named_in_the_log_and_the_rest_still_mixed(tmp_path: Path) -> None:
+    """`controllers: [c0, nope]` with no `nope` node: a WARN names the topic nothing publishes on,
+    and c0 alone is forwarded (the name may still come up later, so it is not refused)."""
+    domain = domain_for(2)
+    harness = Harness(domain)
+    processes = [controller("c0", 0, domain, tmp_path)]
+    processes.append(mixer(domain, tmp_path, {"controllers": "[c0,nope]", "command_timeout": str(TIMEOUT)}))
+    try:
+        harness.wait_for_values({0}, since=0.0, timeout=20.0)
+        harness.wait_for(
+            lambda: "controller nope: no command on /controllers/nope/command within 0.3 s "
+            "(publishers in the graph: 0)" in _log(tmp_path),
+            15.0, "the mixer's log names the missing controller's topic",
+        )
+        assert "controller c0: no command" not in _log(tmp_path)
+        assert processes[-1].alive()
+    finally:
+        for process in reversed(processes):
+            process.stop()
         harness.close()

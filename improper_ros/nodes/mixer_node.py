@@ -83,6 +83,8 @@ REWARD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 LEARNING_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber must see the current mixture (as cmd_vel_mux latches `active`).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# seconds a newly named controller may take to come up before the log calls it stale
+NAMING_GRACE = 5.0
 DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
 
 
@@ -131,6 +133,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.started_at = time.monotonic()
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.clamped_commands = 0
+        self.reported_stale: set[str] = set()  # controllers the log has called stale
+        self.named_at = dict.fromkeys(self.controllers, time.monotonic())  # steady s a controller was named
         self.last_rejection = ""
         self.saved_at_tick = 0
         self.restored_from: dict | None = self._load_checkpoint()
@@ -292,6 +296,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
 
     def _change_controllers(self, controllers: list[str]) -> None:
         self.core.set_controllers(controllers)
+        self.named_at = {name: self.named_at.get(name, time.monotonic()) for name in controllers}
         self.controllers = controllers
         fixed = self._settings(controllers)["fixed_probabilities"]
         if self._p("algorithm") == "fixed" and fixed is not None and self.core.learner is not None:
@@ -421,9 +426,30 @@ class MixerNode(CheckedParameters, LifecycleNode):
             if not self.save_checkpoint():
                 self.saved_at_tick = self.core.counters.ticks  # no file configured: the mixture was still due
 
+    def _report_freshness(self, now: float) -> None:
+        """A log line when a controller drops out of the mixture or comes back: /diagnostics alone
+        leaves a dead (or misspelt) controller silent in the node's log."""
+        core = self.core
+        named_before = time.monotonic() - NAMING_GRACE
+        stale = {
+            name for i, name in enumerate(core.controllers)
+            if not core.is_fresh(i, now) and self.named_at.get(name, 0.0) < named_before
+        }
+        for name in sorted(stale - self.reported_stale):
+            index = core.controllers.index(name)
+            topic = self.resolve_topic_name(self._command_topic(name))
+            self.get_logger().warn(
+                f"controller {name}: no command on {topic} within {core.timeout(index):g} s "
+                f"(publishers in the graph: {self.count_publishers(topic)}); left out of the mixture until it answers"
+            )
+        for name in sorted((self.reported_stale - stale) & set(core.controllers)):
+            self.get_logger().info(f"controller {name} answers again: back in the mixture")
+        self.reported_stale = stale
+
     def _publish_diagnostics(self) -> None:
         statuses = [self.arbitration.status(self.arbitration.now())]
         if self.core is not None:
+            self._report_freshness(self._now())
             extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
             extra["switches_per_second"] = f"{switch_rate:.3f}"

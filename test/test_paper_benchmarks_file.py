@@ -51,6 +51,12 @@ def test_soak_json_becomes_a_table_with_verdicts(tmp_path: Path) -> None:
     assert "| missed ticks | 1200 (0.200 %) | < 0.1 % (NOT met) |" in text
     assert "| mixer RSS growth | +0.50 MB (74.0 -> 74.5 MB) | < 10 MB (met) |" in text
     assert "Soak" in write_benchmarks(tmp_path / "C.md", None, None, tmp_path / "missing.py")  # section kept
+    assert "flat-out" not in text  # no latency JSON: no headroom line
+    latency = tmp_path / "latency.json"
+    latency.write_text(json.dumps({"mixer_m2": {"p50_us": 900.0, "p99_us": 2000.0, "max_us": 9000.0,
+                                                "max_loop_hz": 1250.0, "states": 10, "missed": 0}}))
+    text = write_benchmarks(tmp_path / "D.md", None, latency, tmp_path / "missing.py", path)
+    assert "The soak's 1000 Hz is 0.80x the flat-out mixer_m2 loop rate in the latency section (1250 Hz" in text
 
 
 def test_per_m_table_and_targets_of_the_latency_json(tmp_path: Path) -> None:

@@ -100,9 +100,19 @@ def _machine_line(m: dict[str, Any]) -> str:
     return f"nproc {m['nproc']}, {m['cpu']}, Python {m['python']}, {m['date']}"
 
 
-def soak_lines(soak: dict[str, Any]) -> list[str]:
-    """bench/soak.py's JSON: missed ticks and the mixer's RSS growth against the issue's targets."""
+def soak_lines(soak: dict[str, Any], flat_out_hz: float | None = None) -> list[str]:
+    """bench/soak.py's JSON: missed ticks and the mixer's RSS growth against the issue's targets.
+
+    flat_out_hz: mixer_m2's flat-out loop rate from the latency JSON, so the soak's rate can be read
+    against what this machine's DDS carries (the two come from different commands and times).
+    """
     missed, growth = soak["missed_fraction"], soak["rss_growth_mb"]
+    headroom = [] if not flat_out_hz else [
+        "",
+        f"The soak's {soak['rate_hz']:.0f} Hz is {soak['rate_hz'] / flat_out_hz:.2f}x the flat-out mixer_m2 loop "
+        f"rate in the latency section ({flat_out_hz:.0f} Hz, from `make bench`, not the soak's run); near 1x "
+        "the graph has no headroom left for a deadline of one period.",
+    ]
     return [
         f"Mixer with M=2 in lock-step at {soak['rate_hz']:.0f} Hz for {soak['minutes']:.1f} min "
         f"({soak['slots']} slots; a tick is missed when its command is later than one period).",
@@ -113,6 +123,7 @@ def soak_lines(soak: dict[str, Any]) -> list[str]:
         f"| < 0.1 % ({'met' if missed < 0.001 else 'NOT met'}) |",
         f"| mixer RSS growth | {growth:+.2f} MB ({soak['rss_start_mb']:.1f} -> {soak['rss_end_mb']:.1f} MB) "
         f"| < 10 MB ({'met' if growth < 10.0 else 'NOT met'}) |",
+        *headroom,
     ]
 
 
@@ -214,7 +225,7 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
         lines += [NOT_MEASURED]
     lines += ["", "## Soak (`make soak`: bench/soak.py, 10 minutes)", ""]
     if soak_json is not None and soak_json.is_file():
-        lines += [f"From `{soak_json}`.", "", *soak_lines(json.loads(soak_json.read_text()))]
+        lines += [f"From `{soak_json}`.", "", *soak_lines(json.loads(soak_json.read_text()), loops.get("mixer_m2"))]
     else:
         lines += [NOT_MEASURED]
     lines += ["", "## Dwell (`bench/dwell_convergence.py`: hold_ticks 1 against 10)", ""]

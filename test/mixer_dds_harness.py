@@ -25,6 +25,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
+from waiting import wait_for
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess
 
@@ -124,13 +125,7 @@ class Harness:
             return {v for t, v in self.commands if start <= t <= end}
 
     def wait_for(self, condition: Callable[[], Any], timeout: float, what: str) -> Any:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            result = condition()
-            if result:
-                return result
-            time.sleep(0.05)
-        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        return wait_for(condition, timeout, what)
 
     def wait_for_values(self, values: set[int], since: float, timeout: float = 15.0) -> None:
         self.wait_for(lambda: values <= self.values_between(since), timeout, f"forwarded values {values}")

@@ -26,6 +26,7 @@ from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Int32  # noqa: E402
+from waiting import wait_for  # noqa: E402
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all  # noqa: E402
 
@@ -94,15 +95,6 @@ class Joystick:
         rclpy.try_shutdown(context=self.context)
 
 
-def wait(condition, timeout: float, what: str):
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        if condition():
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"timed out after {timeout} s waiting for {what}")
-
-
 def test_teleop_pre_empts_learning_and_mixing_resumes_after_its_timeout(tmp_path: Path, ros_domain_id: int) -> None:
     params = ["--params-file", str(package_config("queue_demo.yaml"))]
     teleop = ["-p", "topics.teleop.topic:=teleop", "-p", f"topics.teleop.timeout:={TELEOP_TIMEOUT}",
@@ -117,13 +109,13 @@ def test_teleop_pre_empts_learning_and_mixing_resumes_after_its_timeout(tmp_path
     processes.append(NodeProcess("queue_sim_node", [*params, "-p", "max_steps:=0"], ros_domain_id,
                                  tmp_path / "queue_sim.log", "queue_sim"))
     try:
-        wait(lambda: joystick.node.count_subscribers("teleop") >= 1, 20.0, "the mixer's teleop input")
-        wait(lambda: len(joystick.between(0.0)) > 2000, 30.0, "the learned mixture running")
+        wait_for(lambda: joystick.node.count_subscribers("teleop") >= 1, 20.0, "the mixer's teleop input")
+        wait_for(lambda: len(joystick.between(0.0)) > 2000, 30.0, "the learned mixture running")
         before = joystick.diagnostics_after(time.monotonic())
         assert int(before["transitions"]) > 0 and before["mixture"] == "forwarding"
 
         joystick.publishing = True
-        wait(lambda: joystick.sent, 2.0, "the first teleop message")
+        wait_for(lambda: joystick.sent, 2.0, "the first teleop message")
         first_sent = joystick.sent[0]
         time.sleep(2.0)
         during = joystick.diagnostics_after(time.monotonic())
@@ -146,7 +138,7 @@ def test_teleop_pre_empts_learning_and_mixing_resumes_after_its_timeout(tmp_path
         assert int(late["override_steps"]) > int(during["override_steps"])
         assert int(late["unlearned_transitions"]) >= int(before["unlearned_transitions"])
 
-        wait(lambda: any(v != TELEOP for _, v in joystick.between(last_sent)), 5.0, "mixing to resume")
+        wait_for(lambda: any(v != TELEOP for _, v in joystick.between(last_sent)), 5.0, "mixing to resume")
         resumed = next(t for t, v in joystick.between(last_sent) if v != TELEOP)
         # twist_mux's expiry: more than the timeout after the last message reached the mixer
         assert TELEOP_TIMEOUT - 0.05 < resumed - last_sent < TELEOP_TIMEOUT + SLACK, resumed - last_sent

@@ -20,6 +20,7 @@ from geometry_msgs.msg import Twist, TwistStamped
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, String
+from waiting import wait_for
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess
 
@@ -115,13 +116,7 @@ class RatePublishers:
             return [m for t, m in self.received if start <= t <= end]
 
     def wait_for(self, condition: Callable[[], Any], timeout: float, what: str) -> Any:
-        deadline = time.monotonic() + timeout
-        while time.monotonic() < deadline:
-            result = condition()
-            if result:
-                return result
-            time.sleep(0.02)
-        raise AssertionError(f"timed out after {timeout} s waiting for {what}")
+        return wait_for(condition, timeout, what, poll=0.02)
 
     def wait_for_message(self, wanted: Any, since: float, timeout: float = 3.0) -> float:
         """Receipt time of the first `wanted` on `command` after `since`."""

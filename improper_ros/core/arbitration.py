@@ -182,6 +182,3 @@ class Arbiter:
 
     def _priority_of(self, name: str) -> int:
         return self.mixture_priority if name == MIXTURE else self._by_name[name].clamped_priority
-
-    def last_heard(self, name: str) -> float | None:
-        return self._heard.get(name, self._lock_heard.get(name))

@@ -15,11 +15,6 @@ FeatureMap = Callable[[np.ndarray], np.ndarray]
 FEATURE_KINDS = ("identity", "buffer_scaled", "scaled", "quadratic", "bias")
 
 
-def _upper_triangle(states: np.ndarray) -> np.ndarray:
-    rows, cols = np.triu_indices(states.shape[1])
-    return states[:, rows] * states[:, cols]
-
-
 def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) -> FeatureMap:
     """Build phi for states of size state_dim.
 

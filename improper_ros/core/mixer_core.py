@@ -445,9 +445,6 @@ class MixerCore:
     def rng_state(self) -> dict:
         return self.rng.bit_generator.state
 
-    def restore_rng(self, state: dict) -> None:
-        self.rng.bit_generator.state = state
-
     # --- checkpoints --------------------------------------------------------
     def checkpoint(self, algorithm: str) -> dict[str, Any]:
         """Everything a restart needs: the learner's state, the sampling RNG, tick counters."""

@@ -25,10 +25,12 @@ from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.acil_variants import VARIANTS, paper_deviations, variant_values
 from improper_ros.core.features import FEATURE_KINDS
 
+# descriptor ranges, shared with mixer_parameters
 POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
 COUNT = [IntegerRange(from_value=1, to_value=100000)]
 UNIT_OPEN = [FloatingPointRange(from_value=0.0, to_value=0.999)]
-GAIN = [FloatingPointRange(from_value=0.0, to_value=1.0)]
+# (0, 1]: the descriptor holds [0, 1], the validation refuses the 0
+FRACTION = [FloatingPointRange(from_value=0.0, to_value=1.0)]
 
 # name -> (description, read_only, descriptor ranges)
 _FIELDS: dict[str, tuple[str, bool, dict[str, Any]]] = {
@@ -46,7 +48,7 @@ _FIELDS: dict[str, tuple[str, bool, dict[str, Any]]] = {
     "feature_scale": ("states are divided by this before phi (buffer_scaled: the queue buffer)", True,
                       {"floating_point_range": [FloatingPointRange(from_value=1e-9, to_value=1e9)]}),
     "min_gain": ("kesten add-on: floor of the sign-agreement step gain, (0, 1]", False,
-                 {"floating_point_range": GAIN}),
+                 {"floating_point_range": FRACTION}),
     "trust_region_radius": ("trust_region add-on: most any theta coordinate moves per actor step", False,
                             {"floating_point_range": POSITIVE}),
 }

@@ -36,7 +36,6 @@ from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.policies.lqr import (
-    PERTURBATIONS,
     CartpoleModel,
     LQRController,
     linearised_model,
@@ -133,11 +132,8 @@ class LqrControllerNode(CheckedParameters, Node):
         if q_diag.shape != (4,) or np.any(q_diag < 0.0):
             raise ValueError(f"q_diag needs 4 non-negative entries, got {q_diag.tolist()}")
         optimal = lqr_gain(linearised_model(model, float(value("dt"))), np.diag(q_diag), float(value("r")))
-        perturbation = str(value("perturbation"))
-        if perturbation not in PERTURBATIONS:
-            raise ValueError(f"perturbation must be one of {', '.join(PERTURBATIONS)}, got {perturbation!r}")
-        gain = perturb_gain(
-            optimal, perturbation, float(value("perturbation_scale")), int(value("perturbation_sign")),
+        gain = perturb_gain(  # ValueError naming perturbation for an unknown kind
+            optimal, str(value("perturbation")), float(value("perturbation_scale")), int(value("perturbation_sign")),
             int(value("seed")),
         )
         return LQRController(gain, limit)

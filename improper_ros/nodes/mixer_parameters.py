@@ -33,15 +33,18 @@ from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
-from improper_ros.nodes.learner_parameters import LIVE_FIELDS, acil_settings, declare_learner_parameters
+from improper_ros.nodes.learner_parameters import (
+    COUNT,
+    FRACTION,
+    LIVE_FIELDS,
+    POSITIVE,
+    acil_settings,
+    declare_learner_parameters,
+)
 
 # learner parameters changeable at run time (ACIL's at its next cycle boundary)
 LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_exploration")
-POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
-COUNT = [IntegerRange(from_value=1, to_value=100000)]
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
-# (0, 1]: the descriptor holds [0, 1], validate_changes refuses the 0
-FRACTION = [FloatingPointRange(from_value=0.0, to_value=1.0)]
 TICKS = ("state", "timer")
 # a name that can be one token of a ROS topic name (controllers/<name>/command)
 _NAME = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")

@@ -147,7 +147,7 @@ def perturb_gain(gain: np.ndarray, perturbation: str, scale: float, sign: int, s
         return absolute_perturbed_gain(gain, scale, sign, seed)
     if perturbation == "relative":
         return perturbed_gain(gain, scale, sign, seed)
-    raise ValueError(f"perturbation must be one of {PERTURBATIONS}, got {perturbation!r}")
+    raise ValueError(f"perturbation must be one of {', '.join(PERTURBATIONS)}, got {perturbation!r}")
 
 
 def closed_loop_spectral_radius(model: LinearModel, gain: np.ndarray) -> float:

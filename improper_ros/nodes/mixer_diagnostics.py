@@ -27,6 +27,8 @@ from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
 
 from improper_ros.core.mixer_core import MixerCore
 
+STATUS_NAME = "improper_ros: mixer"  # the name of the mixer's DiagnosticStatus
+
 
 def learning_vector(core: MixerCore) -> tuple[list[float], list[str]]:
     """theta per controller, TD-error scale, critic norm, learner steps and ticks, with labels."""
@@ -56,7 +58,7 @@ def mixer_status(
 
     state_silence: seconds since the latest valid state (or since start when none came yet).
     """
-    status = DiagnosticStatus(name="improper_ros: mixer", hardware_id=name)
+    status = DiagnosticStatus(name=STATUS_NAME, hardware_id=name)
     values: dict[str, Any] = {f"rejected_{k}": v for k, v in rejected.items()}
     c = core.counters
     values.update(stale_forwarded=c.stale_forwarded, **extra)

@@ -449,7 +449,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
     def _publish_diagnostics(self) -> None:
         statuses = [self.arbitration.status(self.arbitration.now())]
         if self.core is not None:
-            self._report_freshness(self._now())
+            now = self._now()
+            self._report_freshness(now)
             extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
             extra["switches_per_second"] = f"{switch_rate:.3f}"
@@ -461,7 +462,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 extra["lifecycle"] = self.lifecycle.describe()
             since = self.state_received_at if self.state_received_at is not None else self.started_at
             statuses.insert(0, mixer_status(
-                self.core, self._now(), self.rejected, extra, self.get_name(),
+                self.core, now, self.rejected, extra, self.get_name(),
                 state_silence=time.monotonic() - since, state_timeout=float(self._p("state_timeout")),
             ))
         elif self.lifecycle.describe():

@@ -16,9 +16,8 @@ from typing import Any
 
 from tqdm import tqdm
 
-from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
+from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, parameter_args, stop_all
 
-MIXER_STATUS = "improper_ros: mixer"  # the name of the mixer's DiagnosticStatus (nodes/mixer_diagnostics.py)
 DEMO_TOPICS = [
     "/state", "/reward", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",
     "/controllers/serve0/command", "/controllers/serve1/command", "/diagnostics",
@@ -54,13 +53,13 @@ def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs:
     for name in ("serve0", "serve1"):
         processes.append(NodeProcess("queue_controller_node", [*params, "-r", f"__node:={name}"],
                                      domain_id, logs / f"{name}.log", name))
-    processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *_overrides(mixer_parameters)],
+    processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *parameter_args(mixer_parameters)],
                                  domain_id, logs / "mixer.log", "mixer"))
     time.sleep(2.0)  # let the recorder discover every topic before the first state
     # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
     # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
     sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
-                                         "-p", "min_subscribers:=4", *_overrides(sim_parameters)],
+                                         "-p", "min_subscribers:=4", *parameter_args(sim_parameters)],
                       domain_id, logs / "queue_sim.log", "queue_sim")
     processes.append(sim)
     return sim
@@ -103,10 +102,6 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     return summary
 
 
-def _overrides(parameters: dict[str, str] | None) -> list[str]:
-    return [a for name, value in (parameters or {}).items() for a in ("-p", f"{name}:={value}")]
-
-
 class TickCounter:
     """The mixer's tick count from its 1 Hz /diagnostics, for the progress bar.
 
@@ -120,7 +115,10 @@ class TickCounter:
         from rclpy.executors import SingleThreadedExecutor
         from rclpy.signals import SignalHandlerOptions
 
+        from improper_ros.nodes.mixer_diagnostics import STATUS_NAME
+
         self.count = 0
+        self._status_name = STATUS_NAME
         self._context = rclpy.Context()
         # no rclpy signal handlers here: Ctrl-C must reach the demo as KeyboardInterrupt so that it
         # stops every node it started (rclpy's handler would only shut this context down)
@@ -134,7 +132,7 @@ class TickCounter:
 
     def _on_diagnostics(self, msg: Any) -> None:
         for status in msg.status:
-            if status.name == MIXER_STATUS:
+            if status.name == self._status_name:
                 ticks = next((v.value for v in status.values if v.key == "ticks"), "")
                 with contextlib.suppress(ValueError):  # "123" or, once learning, "123.0"
                     self.count = max(self.count, int(float(ticks)))

@@ -27,7 +27,7 @@ from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
 from std_srvs.srv import Trigger
 from waiting import wait_for
 
-from improper_ros.experiments.demos.ros_processes import NodeProcess
+from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args
 
 STATE_HZ = 50.0
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -53,7 +53,7 @@ def mixer(domain: int, logs: Path, parameters: dict[str, str], log_name: str = "
         "algorithm": "fixed",
         "command_timeout": "0.3",
     }
-    args = [a for k, v in {**defaults, **parameters}.items() for a in ("-p", f"{k}:={v}")]
+    args = parameter_args({**defaults, **parameters})
     return NodeProcess("mixer_node", args, domain, logs / log_name, "mixer")
 
 

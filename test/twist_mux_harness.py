@@ -22,7 +22,7 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, String
 from waiting import wait_for
 
-from improper_ros.experiments.demos.ros_processes import NodeProcess
+from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args
 
 CONFIG = Path(__file__).parent / "twist_mux_system_config.yaml"
 RELIABLE = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
@@ -37,7 +37,7 @@ def twist(x: float = 0.0, r: float = 0.0) -> Twist:
 
 def twist_mux_process(domain: int, logs: Path, parameters: dict[str, str] | None = None) -> NodeProcess:
     args = ["-r", "__node:=twist_mux", "--params-file", str(CONFIG)]
-    args += [a for k, v in (parameters or {}).items() for a in ("-p", f"{k}:={v}")]
+    args += parameter_args(parameters)
     return NodeProcess("mixer_node", args, domain, logs / "twist_mux.log", "twist_mux")
 
 

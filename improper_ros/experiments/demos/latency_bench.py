@@ -52,7 +52,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
-from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
+from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, stop_all
 from improper_ros.nodes.hot_path import HotPathLoop, enable_hot_path
 
 QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -65,7 +65,6 @@ READY_TIMEOUT = 30.0  # seconds for discovery and the first answered state on a 
 class Graph:
     """Processes of one configuration under test; `target` is the process whose RSS the soak watches."""
 
-    label: str
     processes: list[NodeProcess]
     target: NodeProcess
 
@@ -87,26 +86,16 @@ def start_graph(kind: str, controllers: int, domain_id: int, log_dir: Path) -> G
     ]
     if kind == "relay":
         target = NodeProcess("relay_node", ["-p", f"controller:={names[0]}"], domain_id, log_dir / "relay.log")
-    elif kind == "override":
-        override = [f"topics.{names[0]}.topic:=controllers/{names[0]}/command", f"topics.{names[0]}.timeout:=0.0",
-                    f"topics.{names[0]}.priority:=100"]
-        target = NodeProcess(
-            "mixer_node",
-            [a for p in [f"controllers:=[{','.join(names[1:])}]", "algorithm:=nac", *override] for a in ("-p", p)],
-            domain_id,
-            log_dir / "mixer.log",
-        )
     else:
-        target = NodeProcess(
-            "mixer_node",
-            ["-p", f"controllers:=[{','.join(names)}]", "-p", "algorithm:=nac"],
-            domain_id,
-            log_dir / "mixer.log",
-        )
-    label = f"{kind}_m{controllers}" if kind == "mixer" or controllers > 1 else kind
-    if kind == "override":
-        label = "override"
-    return Graph(label, [*processes, target], target)
+        if kind == "override":
+            mixed = names[1:]
+            extra = {f"topics.{names[0]}.topic": f"controllers/{names[0]}/command", f"topics.{names[0]}.timeout": 0.0,
+                     f"topics.{names[0]}.priority": 100}
+        else:
+            mixed, extra = names, {}
+        parameters = {"controllers": f"[{','.join(mixed)}]", "algorithm": "nac", **extra}
+        target = NodeProcess("mixer_node", parameter_args(parameters), domain_id, log_dir / "mixer.log")
+    return Graph([*processes, target], target)
 
 
 @dataclass
@@ -301,9 +290,10 @@ def per_m_table(results: dict) -> list[dict[str, float]]:
     for m in PER_M:
         mixer = results[f"mixer_m{m}"]
         row = {"M": m, **{k: mixer[k] for k in ("cpu_us_per_tick", "p50_us", "p99_us", "max_loop_hz")}}
-        relay = results.get("relay" if m == 1 else f"relay_m{m}")
+        relay_name = "relay" if m == 1 else f"relay_m{m}"
+        relay = results.get(relay_name)
         if relay is not None:
-            row["relay"] = "relay" if m == 1 else f"relay_m{m}"
+            row["relay"] = relay_name
             row.update({f"{k}_ratio": mixer[k] / relay[k] for k in ("p50_us", "p99_us", "max_loop_hz")})
         rows.append(row)
     return rows

@@ -10,7 +10,7 @@ import os
 import signal
 import subprocess
 import sys
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 
@@ -29,6 +29,11 @@ def package_config(name: str) -> Path:
         if path.exists():
             return path
     raise FileNotFoundError(f"config/{name} not found in {', '.join(str(c.parent) for c in candidates)}")
+
+
+def parameter_args(parameters: Mapping[str, object] | None) -> list[str]:
+    """`-p name:=value` for each entry, for a node's --ros-args."""
+    return [a for name, value in (parameters or {}).items() for a in ("-p", f"{name}:={value}")]
 
 
 def ros_environment(domain_id: int) -> dict[str, str]:

@@ -21,7 +21,12 @@ from tqdm import tqdm
 # run as a plain script from a checkout: make the package importable without installing it
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from improper_ros.experiments.paper.dwell_run import first_entry, run_queue_with_dwell, settled_at  # noqa: E402
+from improper_ros.experiments.paper.dwell_run import (  # noqa: E402
+    first_entry,
+    in_band,
+    run_queue_with_dwell,
+    settled_at,
+)
 
 
 def summarise(values: list[float | None]) -> dict[str, float | None]:
@@ -42,18 +47,18 @@ def main() -> int:
     results = {}
     with tqdm(total=len(args.hold) * args.seeds, desc="dwell runs", unit="run") as bar:
         for hold in args.hold:
-            firsts, settles, in_band, switch_rate = [], [], [], []
+            firsts, settles, after_entry, switch_rate = [], [], [], []
             for seed in range(args.seeds):
                 run = run_queue_with_dwell(seed, hold, args.ticks)
                 first = first_entry(run.pi)
                 firsts.append(first)
                 settles.append(settled_at(run.pi))
-                in_band.append(None if first is None else float(np.mean(np.abs(run.pi[first:] - 0.5) < 0.05)))
+                after_entry.append(None if first is None else float(np.mean(in_band(run.pi[first:]))))
                 switch_rate.append(run.switches / args.ticks)
                 bar.update()
             results[f"hold_ticks_{hold}"] = {
                 "first_entry": summarise(firsts), "settled": summarise(settles),
-                "in_band_after_entry": summarise(in_band), "switches_per_tick": summarise(switch_rate),
+                "in_band_after_entry": summarise(after_entry), "switches_per_tick": summarise(switch_rate),
             }
     results["settings"] = {"seeds": args.seeds, "ticks": args.ticks}
     for name, r in results.items():

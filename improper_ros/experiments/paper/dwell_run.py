@@ -21,6 +21,9 @@ from improper_ros.envs.queues import QueueNetwork, QueueNetworkConfig
 from improper_ros.evaluate.convergence import enter_and_hold
 from improper_ros.policies.queue_policies import make_queue_policy
 
+# p*(serve0) at rates (0.4, 0.4), and the convergence band around it
+TARGET, BAND = 0.5, 0.05
+
 DEMO_START = [math.log(4.0), 0.0]  # config/queue_demo.yaml's theta_init: pi(serve0) = 0.8
 
 
@@ -55,12 +58,17 @@ def run_queue_with_dwell(seed: int, hold_ticks: int, ticks: int, rates: tuple[fl
     return DwellRun(selected, pi, drawn_from, core.counters.switches, core.chain.cut)
 
 
-def settled_at(pi: np.ndarray, target: float = 0.5, band: float = 0.05) -> int | None:
+def in_band(pi: np.ndarray, target: float = TARGET, band: float = BAND) -> np.ndarray:
+    """Per tick: pi(serve0) within band of target."""
+    return np.abs(pi - target) < band
+
+
+def settled_at(pi: np.ndarray, target: float = TARGET, band: float = BAND) -> int | None:
     """The tick from which pi(serve0) stays within band of target to the end (evaluate.convergence)."""
     mixtures = np.stack([pi, 1.0 - pi], axis=1)
     return enter_and_hold(np.arange(pi.size), mixtures, [target, 1.0 - target], tolerance=band).hit
 
 
-def first_entry(pi: np.ndarray, target: float = 0.5, band: float = 0.05) -> int | None:
-    inside = np.flatnonzero(np.abs(pi - target) < band)
+def first_entry(pi: np.ndarray, target: float = TARGET, band: float = BAND) -> int | None:
+    inside = np.flatnonzero(in_band(pi, target, band))
     return int(inside[0]) if inside.size else None

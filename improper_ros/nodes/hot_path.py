@@ -108,13 +108,13 @@ class HotPathLoop:
         ready = self.waiter.wait(subscriptions, self.wake, timeout_sec)
         if batch:
             self._deliver_batch(ready)
+            self._served_at = time.monotonic()
         else:
             for subscription in ready:  # one message per ready subscription per wait, as the executor does
                 taken = take(subscription)
                 if taken is not None:
                     with self.lock:
                         deliver(subscription, taken)
-        self._served_at = time.monotonic()
         for timer in timers:
             if time.monotonic() >= self._due[timer]:
                 self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9

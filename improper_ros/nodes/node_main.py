@@ -96,16 +96,17 @@ def run_node(
     executor.add_node(node)
     spin_once, cold_path = executor.spin_once, None
     group = getattr(node, "hot_path", None)
-    unavailable = lean_loop_unavailable() if isinstance(group, HotPathGroup) else None
-    if unavailable is not None:
-        log = node.get_logger().info if plain_executor_forced() else node.get_logger().warning
-        log(f"plain SingleThreadedExecutor, lean loop off: {unavailable}")
-    elif isinstance(group, HotPathGroup):
-        # per-tick subscriptions on this thread, everything else on a background one (see hot_path)
-        hot_path = HotPathLoop(node, group, node.callback_lock)
-        cold_path = ColdPathThread(executor, node.callback_lock)
-        cold_path.start()
-        spin_once = hot_path.spin_once
+    if isinstance(group, HotPathGroup):
+        unavailable = lean_loop_unavailable()
+        if unavailable is not None:
+            log = node.get_logger().info if plain_executor_forced() else node.get_logger().warning
+            log(f"plain SingleThreadedExecutor, lean loop off: {unavailable}")
+        else:
+            # per-tick subscriptions on this thread, everything else on a background one (see hot_path)
+            hot_path = HotPathLoop(node, group, node.callback_lock)
+            cold_path = ColdPathThread(executor, node.callback_lock)
+            cold_path.start()
+            spin_once = hot_path.spin_once
     try:
         # the 0.1 s wait bounds how long a stop request waits for the loop to notice it
         while not stop.is_set() and rclpy.ok() and not (done is not None and done(node)):

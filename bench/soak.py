@@ -25,13 +25,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from tqdm import tqdm  # noqa: E402
 
+from improper_ros.experiments.demos.bench_targets import SOAK_MISSED_FRACTION, SOAK_RSS_GROWTH_MB  # noqa: E402
 from improper_ros.experiments.demos.latency_bench import DOMAIN_BASE, paced, running  # noqa: E402
 
 SOAK_DOMAIN = DOMAIN_BASE + 10
 WARM_UP_SECONDS = 10.0
 CHUNK_SECONDS = 5.0  # RSS sampling period; also the progress-bar step
-RSS_TARGET_MB = 10.0
-MISSED_TARGET = 0.001
 
 
 def rss_mb(pid: int) -> float:
@@ -80,19 +79,19 @@ def main() -> int:
     log_dir.mkdir(parents=True, exist_ok=True)
     started = time.monotonic()
     result = soak(args.minutes, args.rate, log_dir)
-    growth_ok = result["rss_growth_mb"] < RSS_TARGET_MB
-    missed_ok = result["missed_fraction"] < MISSED_TARGET
+    growth_ok = result["rss_growth_mb"] < SOAK_RSS_GROWTH_MB
+    missed_ok = result["missed_fraction"] < SOAK_MISSED_FRACTION
     print(
         f"{result['slots']} ticks at {args.rate:.0f} Hz over {result['minutes']:.1f} min "
         f"({time.monotonic() - started:.0f} s with start-up)"
     )
     print(
         f"missed ticks: {result['missed']} = {100 * result['missed_fraction']:.3f} % "
-        f"({'met' if missed_ok else 'NOT met'}: < {100 * MISSED_TARGET:.1f} %)"
+        f"({'met' if missed_ok else 'NOT met'}: < {100 * SOAK_MISSED_FRACTION:.1f} %)"
     )
     print(
         f"mixer RSS: {result['rss_start_mb']:.1f} -> {result['rss_end_mb']:.1f} MB (max {result['rss_max_mb']:.1f}), "
-        f"growth {result['rss_growth_mb']:+.2f} MB ({'met' if growth_ok else 'NOT met'}: < {RSS_TARGET_MB:.0f} MB)"
+        f"growth {result['rss_growth_mb']:+.2f} MB ({'met' if growth_ok else 'NOT met'}: < {SOAK_RSS_GROWTH_MB:.0f} MB)"
     )
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -38,6 +38,9 @@ import numpy as np
 from improper_ros.core.learner import WithoutCritic
 from improper_ros.core.mixture import softmax
 
+# the norm the paper rescales GradValue to in its cartpole runs (10 / ||GradValue||)
+PAPER_CARTPOLE_GRADIENT_NORM = 10.0
+
 
 @dataclass
 class SPGEConfig:
@@ -63,7 +66,7 @@ class SPGEConfig:
         """
         settings: dict[str, Any] = dict(
             learning_rate=0.02, runs=2, rollouts=4, rollout_length=200, discount=0.99,
-            perturbation=0.5, gradient_norm=10.0, antithetic=True,
+            perturbation=0.5, gradient_norm=PAPER_CARTPOLE_GRADIENT_NORM, antithetic=True,
         )
         settings.update(overrides)
         return cls(**settings)

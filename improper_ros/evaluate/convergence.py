@@ -74,3 +74,8 @@ def median_steps(hits: Sequence[int | None]) -> float | None:
         return None
     median = float(np.median([np.inf if h is None else h for h in hits]))
     return None if np.isinf(median) else median
+
+
+def format_steps(value: float | None, budget: int) -> str:
+    """A median steps-to-band for a table: the number, or "> budget" when the median run never held."""
+    return f"> {budget:.3g}" if value is None else f"{value:.0f}"

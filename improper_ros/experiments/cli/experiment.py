@@ -11,6 +11,7 @@ from tqdm import tqdm
 
 from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.learners import LEARNER_ALGORITHMS
+from improper_ros.evaluate.convergence import TOLERANCE
 
 
 def register(subparsers: Any) -> None:
@@ -59,7 +60,8 @@ def run_queue_command(args: argparse.Namespace) -> int:
         probs = ", ".join(f"{p:.3f}" for p in run["final_probabilities"])
         line = f"seed {run['seed']}: pi = [{probs}], mean backlog {run['mean_backlog']:.2f}"
         if "steps_to_band" in run:
-            line += f", steps to enter and hold the 0.05 band of the best fixed mixture: {run['steps_to_band']}"
+            line += (f", steps to enter and hold the {TOLERANCE:g} band of the best fixed mixture: "
+                     f"{run['steps_to_band']}")
         print(line)
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)

@@ -29,6 +29,7 @@ from typing import Any
 
 import yaml
 
+from improper_ros.experiments.demos.bench_targets import THROUGHPUT_SPEEDUP
 from improper_ros.experiments.demos.queue_demo import DEMO_TOPICS, start_queue_graph
 from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
 
@@ -161,8 +162,8 @@ def print_table(results: dict[str, Any]) -> None:
     print(f"{'slots/s':18}" + "".join(f"{results[lb]['slots_per_second']:10.0f}" for lb in labels))
     print(f"{'bag complete':18}" + "".join(f"{str(results[lb]['recorder_complete']):>10}" for lb in labels))
     if "speedup" in results:
-        met = "met" if results["speedup"] >= 3.0 else "NOT met"
-        print(f"after/before: {results['speedup']:.2f}x slots/s ({met}: target >= 3x)")
+        met = "met" if results["speedup"] >= THROUGHPUT_SPEEDUP else "NOT met"
+        print(f"after/before: {results['speedup']:.2f}x slots/s ({met}: target >= {THROUGHPUT_SPEEDUP:g}x)")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:

@@ -31,9 +31,10 @@ from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.envs.queues import QueueNetworkConfig
-from improper_ros.evaluate.convergence import enter_and_hold, median_steps
+from improper_ros.evaluate.convergence import LATE, TOLERANCE, enter_and_hold, format_steps, median_steps
 from improper_ros.experiments.paper.queue_experiment import best_fixed_two_queue
 from improper_ros.experiments.paper.queue_run import run_queue
+from improper_ros.experiments.paper.stats import tail_mean
 
 
 @dataclass(frozen=True)
@@ -77,12 +78,12 @@ def _run(job: tuple[str | None, int, int, int]) -> tuple[str | None, int, int, i
     if row is None:
         fixed = run_queue(network, case.controllers, lambda m, d: FixedMixture(list(case.target), m), steps, seed,
                           record_every=steps)
-        return row, case_index, seed, steps, None, float(fixed.costs[-max(1, steps // 5):].mean())
+        return row, case_index, seed, steps, None, tail_mean(fixed.costs)
     settings = {**ROWS[row], "theta_init": [math.log(p) for p in case.start]}
     learned = run_queue(network, case.controllers, lambda m, d: build_acil("nac", m, d, settings), steps, seed,
                         record_every=max(100, steps // 2000))
     hit = enter_and_hold(learned.steps, learned.probabilities, case.target).hit
-    return row, case_index, seed, steps, hit, float(learned.costs[-max(1, steps // 5):].mean())
+    return row, case_index, seed, steps, hit, tail_mean(learned.costs)
 
 
 def run_ablation(seeds: int = 10, paper_budget: int = 1_000_000, rows: Sequence[str] | None = None,
@@ -130,9 +131,9 @@ def run_ablation(seeds: int = 10, paper_budget: int = 1_000_000, rows: Sequence[
 
 
 HOLD_RULE = (
-    "Steps: from the start until pi enters the band max_m |pi(m) - pi*(m)| < 0.05 and stays in it to the end "
-    "of the run (evaluate.convergence.enter_and_hold; an entry in the run's last tenth is not credited), median "
-    "over the seeds; '> B' is the run length B when the median seed never got there (a lower bound), with the "
+    f"Steps: from the start until pi enters the band max_m |pi(m) - pi*(m)| < {TOLERANCE:g} and stays in it to the "
+    f"end of the run (evaluate.convergence.enter_and_hold; an entry in the run's last {LATE:.0%} is not credited), "
+    "median over the seeds; '> B' is the run length B when the median seed never got there (a lower bound), with the "
     "seeds that did in brackets. Tail: mean "
     "backlog over the last 20 % of the run relative to the best fixed mixture's on the same seeds and arrivals "
     "(< 1 is better than the best fixed mixture). * A row with restarts to rho (the paper's P_bar) empties the "
@@ -150,7 +151,7 @@ def ablation_lines(summary: dict[str, Any]) -> list[str]:
         cells = []
         for name in names:
             cell = result["cases"][name]
-            steps = (f"{cell['median']:.0f}" if cell["median"] is not None else f"> {cell['budget']:.3g}")
+            steps = format_steps(cell["median"], cell["budget"])
             star = "*" if cell["restarts"] else ""
             cells += [f"{steps} ({cell['reached']}/{len(cell['hits'])})", f"{cell['tail_ratio']:.3f}{star}"]
         lines.append(f"| {row} | " + " | ".join(cells) + " |")

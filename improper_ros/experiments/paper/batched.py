@@ -101,21 +101,19 @@ def spge_cartpole_trial(
         episode += n
         rewards = np.zeros((n, block))
         lengths = np.full(n, block)
-        fell_any = np.zeros(n, dtype=bool)
         alive = np.ones(n, dtype=bool)
         for t in range(block):
             chosen = sample_batch(probs, uniforms[:, t])
             forces = -np.einsum("ni,ni->n", k[chosen], states)
             states, step_rewards, fell = sim.step(states, forces)
             rewards[:, t] = np.where(alive, step_rewards, 0.0)
-            falls_now = alive & fell
-            lengths[falls_now], fell_any[falls_now] = t + 1, True
+            lengths[alive & fell] = t + 1
             alive &= ~fell
             if not alive.any():
                 break
         for i in range(n):  # in rollout order, as the sequential driver feeds them
             for t in range(lengths[i]):
-                learner.observe(zero, 0, rewards[i, t], zero, None, done=bool(fell_any[i] and t == lengths[i] - 1))
+                learner.observe(zero, 0, rewards[i, t], zero, None, done=bool(not alive[i] and t == lengths[i] - 1))
         steps += int(lengths.sum())
         update_steps.append(steps)
         thetas.append(learner.theta)

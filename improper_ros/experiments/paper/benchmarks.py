@@ -24,7 +24,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from improper_ros.experiments.demos.bench_targets import SOAK_MISSED_FRACTION, SOAK_RSS_GROWTH_MB, THROUGHPUT_SPEEDUP
 from improper_ros.experiments.paper.ablation import ablation_lines
+from improper_ros.experiments.paper.dwell_run import BAND
 from improper_ros.experiments.paper.report import (
     CONVERGENCE_RULE,
     baseline_table,
@@ -120,9 +122,9 @@ def soak_lines(soak: dict[str, Any], flat_out_hz: float | None = None) -> list[s
         "| measure | value | target |",
         "|---|---|---|",
         f"| missed ticks | {soak['missed']} ({100 * missed:.3f} %) "
-        f"| < 0.1 % ({'met' if missed < 0.001 else 'NOT met'}) |",
+        f"| < {100 * SOAK_MISSED_FRACTION:.1f} % ({'met' if missed < SOAK_MISSED_FRACTION else 'NOT met'}) |",
         f"| mixer RSS growth | {growth:+.2f} MB ({soak['rss_start_mb']:.1f} -> {soak['rss_end_mb']:.1f} MB) "
-        f"| < 10 MB ({'met' if growth < 10.0 else 'NOT met'}) |",
+        f"| < {SOAK_RSS_GROWTH_MB:.0f} MB ({'met' if growth < SOAK_RSS_GROWTH_MB else 'NOT met'}) |",
         *headroom,
     ]
 
@@ -142,8 +144,9 @@ def throughput_lines(throughput: dict[str, Any]) -> list[str]:
                  + " | ".join(f"{throughput[k]['machine_busy_us_per_slot']:.0f}" for k in labels) + " |")
     lines.append("| bag complete | " + " | ".join(str(throughput[k]["recorder_complete"]) for k in labels) + " |")
     if "speedup" in throughput:
-        verdict = "met" if throughput["speedup"] >= 3.0 else "NOT met"
-        lines += ["", f"after/before: {throughput['speedup']:.2f}x slots/s (target >= 3x: {verdict})."]
+        verdict = "met" if throughput["speedup"] >= THROUGHPUT_SPEEDUP else "NOT met"
+        lines += ["", f"after/before: {throughput['speedup']:.2f}x slots/s "
+                  f"(target >= {THROUGHPUT_SPEEDUP:g}x: {verdict})."]
     settings = throughput.get("settings")
     if settings:
         lines += ["", "Settings: " + ", ".join(f"{k} {v}" for k, v in settings.items())]
@@ -162,7 +165,7 @@ def dwell_lines(dwell: dict[str, Any]) -> list[str]:
     settings = dwell["settings"]
     lines = [f"Two queues at (0.4, 0.4) from pi(serve0) = 0.8, in-process through MixerCore, {settings['seeds']} "
              f"seeds of {settings['ticks']:,} ticks.", "",
-             "| | first in the 0.05 band (tick) | in it for good (tick) | time in the band after entering "
+             f"| | first in the {BAND:g} band (tick) | in it for good (tick) | time in the band after entering "
              "| switches per tick |", "|---|---|---|---|---|"]
     for name, row in dwell.items():
         if name == "settings":

@@ -27,6 +27,7 @@ from tqdm import tqdm
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learner import Learner
 from improper_ros.core.learners import make_learner as make_named_learner
+from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
 from improper_ros.experiments.paper.cartpole_operating_points import (
     OPERATING_POINTS,
@@ -157,7 +158,7 @@ def make_learner(
     """
     if name in ("spge", "spge-paper"):
         variant = "paper" if name == "spge-paper" else "robust"
-        gradient_norm = 10.0 if name == "spge-paper" else None  # the paper's 10 / ||GradValue||
+        gradient_norm = PAPER_CARTPOLE_GRADIENT_NORM if name == "spge-paper" else None
         rollout_length = spge_rollout_length if name == "spge" else None
         return make_named_learner("spge", len(theta_init), 4, {
             "variant": variant, "theta_init": theta_init, "seed": seed, "spge_gradient_norm": gradient_norm,

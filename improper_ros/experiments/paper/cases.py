@@ -17,6 +17,11 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 
+from improper_ros.core.acil_addons import ADDON_NAMES
+from improper_ros.experiments.paper.cartpole_operating_points import OPERATING_POINTS
+
+PAPER_POINT = OPERATING_POINTS["paper"]
+
 SIZES = ("tiny", "quick", "full")
 
 
@@ -132,14 +137,14 @@ CASES: tuple[PaperCase, ...] = (
         name="spge_cartpole_corner", title="SPGE, cartpole {K_opt, K_opt+Delta}", figure="Fig. 2(a)",
         family="spge", env="cartpole", controllers=("K_opt", "K_opt+Delta"), target=(1.0, 0.0),
         steps=500_000, start=(0.2, 0.8), record_every=500,
-        extra={"spge": {"rollout_length": 499}},
+        extra={"spge": {"rollout_length": PAPER_POINT.spge_rollout_length}},
         notes="corner optimal; start pi(K_opt) = 0.2 as in the cartpole module; the table's paper-point Delta",
     ),
     PaperCase(
         name="spge_cartpole_mixture", title="SPGE, cartpole {K_opt-Delta, K_opt+Delta}", figure="Fig. 2(b)",
         family="spge", env="cartpole", controllers=("K_opt+Delta", "K_opt-Delta"), target=(0.5, 0.5),
         steps=150_000, start=(0.9, 0.1), record_every=500,
-        extra={"spge": {"rollout_length": 499}},
+        extra={"spge": {"rollout_length": PAPER_POINT.spge_rollout_length}},
         notes="target = the fixed-mixture grid point with most steps upright (computed per run); the table's "
               "paper-point Delta",
     ),
@@ -204,7 +209,7 @@ CASES: tuple[PaperCase, ...] = (
         family="nac", env="chain", controllers=("K1", "K2"), target=(0.5, 0.5), steps=50_000,
         random_start=True,
         extra={"acil": {"features": "identity",
-                        "robust_addons": ["nlms", "td_standardise", "whole_cycle", "kesten", "trust_region"]}},
+                        "robust_addons": [a for a in ADDON_NAMES if a != "quadratic"]}},
         notes="default variant with identity (tabular, one-hot) critic features instead of the quadratic add-on: "
               "the quadratic default did not converge on this sparse-reward chain",
     ),

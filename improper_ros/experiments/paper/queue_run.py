@@ -26,7 +26,6 @@ def run_queue(
     record_every: int = 100,
     tie_break: str = "random",
     progress: Callable[[int], None] | None = None,
-    restarts: bool = True,
 ) -> Rollout:
     """`steps` slots; make_learner(num_controllers, state_dim) builds the learner.
 
@@ -37,6 +36,6 @@ def run_queue(
     learner = make_learner(len(controllers), env.state_dim)
     return run_rollout(
         env, learner, UniformStream(seed + 7), steps=steps,
-        restarts=np.random.default_rng(seed + 13) if restarts else None,
+        restarts=np.random.default_rng(seed + 13),
         record_every=record_every, progress=progress,
     )

@@ -6,13 +6,11 @@ import json
 from pathlib import Path
 from typing import Any
 
-from improper_ros.core.spge import SPGEConfig
+from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM, SPGEConfig
 from improper_ros.envs import chain_mdp
+from improper_ros.evaluate.convergence import LATE, TOLERANCE, format_steps
 from improper_ros.experiments.paper.cases import two_queue_target
-
-
-def _steps(value: float | None, budget: int) -> str:
-    return f"> {budget:.3g}" if value is None else f"{value:.0f}"
+from improper_ros.experiments.paper.pipeline import SPEEDUP
 
 
 def _ratio(speedup: dict[str, Any] | None) -> str:
@@ -38,25 +36,26 @@ def convergence_table(cases: dict[str, Any]) -> list[str]:
             rates = "(" + ", ".join(f"{v:g}" for v in ph["rates"]) + ")"  # 0.495 must not print as 0.49
             phase = f"{ph['index'] + 1}/{len(r['phases'])} {rates}" if ph["rates"] else "1/1"
             start = _fmt(ph["paper_start"]) if ph["paper_start"] else "case start"
+            steps = format_steps(mine["median_hit"], ph["end"] - ph["start"])
             lines.append(
                 f"| {r['case']['name']} | {r['case']['figure']} | {phase} | {_fmt(ph['target'])} | "
-                f"{_steps(mine['median_hit'], ph['end'] - ph['start'])} ({reached}/{len(mine['hits'])}{inside}) | "
-                f"{start}, {_steps(theirs['median_hit'], ph['paper_budget'])} | {_ratio(ph['speedup'])} | "
+                f"{steps} ({reached}/{len(mine['hits'])}{inside}) | "
+                f"{start}, {format_steps(theirs['median_hit'], ph['paper_budget'])} | {_ratio(ph['speedup'])} | "
                 f"{_fmt(d['final'])} | {d['c_T']:.3f} | {r['paper']['c_T']:.3f} |"
             )
     return lines
 
 
 CONVERGENCE_RULE = (
-    "Steps to pi* count from the start of each rate phase (the switch) until max_m |pi(m) - pi*(m)| < 0.05 "
+    f"Steps to pi* count from the start of each rate phase (the switch) until max_m |pi(m) - pi*(m)| < {TOLERANCE:g} "
     "holds from a checkpoint to the phase's end (evaluate.convergence.enter_and_hold: enter the band and stay "
-    "in it, before the next switch or the end of the run); an entry in the phase's last tenth, or a run already "
-    "inside the band at the phase's start, is not credited. Default = the robust variant (core.acil_variants) "
+    f"in it, before the next switch or the end of the run); an entry in the phase's last {LATE:.0%}, or a run "
+    "already inside the band at the phase's start, is not credited. Default = the robust variant (core.acil_variants) "
     "/ SPGEConfig.fast() over the case's "
     "whole schedule. Paper = variant paper (Alg. 2-3 exactly) / SPGEConfig(), run phase by phase as a "
     "stationary run with that phase's rates, started at the previous phase's pi* (a perfect tracker's state at "
-    "the switch; phase 1: the case's start), with a budget of 100x the default's median for that phase, so "
-    "'> B' proves >= 100x ('>= Nx' in the ratio column). Where the default did not converge, the paper variant "
+    f"the switch; phase 1: the case's start), with a budget of {SPEEDUP}x the default's median for that phase, so "
+    f"'> B' proves >= {SPEEDUP}x ('>= Nx' in the ratio column). Where the default did not converge, the paper variant "
     "gets the same phase length and no ratio is claimed. The paper variant of the cartpole cases runs on a "
     "batched numpy copy of the pybullet dynamics and of the sequential SPGE (experiments/paper/batched.py; "
     "tested equal to the sequential run on the same random streams)."
@@ -113,7 +112,7 @@ def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None,
     reached = sum(h is not None for h in hits)
     stuck = [f for f, h in zip(finals, hits, strict=True) if h is None]
     lines = [f"- spge_path4 (tuned SPGE, {r['steps']} steps): end state per trial ({', '.join(names)}): {ends}. "
-             f"{reached} of {len(hits)} trials enter and hold pi(MER) within 0.05 of 1"
+             f"{reached} of {len(hits)} trials enter and hold pi(MER) within {TOLERANCE:g} of 1"
              + ("." if not stuck else "; the others end at pi(MER) "
                 + ", ".join(f"{f[mer]:.2f}" for f in stuck) + " and pi(MW) " + ", ".join(f"{f[mw]:.2f}" for f in stuck)
                 + ".")]
@@ -236,7 +235,7 @@ def write_report(summary: dict[str, Any], out: Path) -> None:
     lines = [f"# Paper reproduction ({summary['size']} size)", "",
              f"Total wall time {summary.get('seconds', 0):.0f} s ({summary.get('cpu_seconds', 0):.0f} s CPU). "
              "One PNG per case next to this file.", "",
-             "## Steps to the paper's end state (max_m |pi(m) - pi*(m)| < 0.05)", "",
+             f"## Steps to the paper's end state (max_m |pi(m) - pi*(m)| < {TOLERANCE:g})", "",
              CONVERGENCE_RULE, "",
              *convergence_table(cases), "",
              "## Baselines (same environment, first seeds)", "", *baseline_table(cases), "", *exp3_lines(cases), ""]
@@ -276,7 +275,7 @@ def discrepancy_lines(summary: dict[str, Any]) -> list[str]:
     """Where this reproduction and the paper part, each sentence's numbers from the run or the configs."""
     paper_spge = SPGEConfig()
     steps_per_update = paper_spge.runs * paper_spge.rollouts * (paper_spge.rollout_length + 1)
-    move = paper_spge.learning_rate * 10.0  # eta x the paper's 10 / ||GradValue||
+    move = paper_spge.learning_rate * PAPER_CARTPOLE_GRADIENT_NORM  # eta x the paper's 10 / ||GradValue||
     lines = [
         "- Chain MDP: the paper's K_i(left|s_j) = 1 never reaches s_10 literally; 'left' is read as the step "
         "towards s_10. Its closed forms count the reward of the 9th transition with gamma^9 (exact: gamma^8) and "

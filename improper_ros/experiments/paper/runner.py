@@ -19,7 +19,7 @@ import numpy as np
 
 from improper_ros.core.learner import Learner
 from improper_ros.core.learners import make_learner as make_named_learner
-from improper_ros.core.spge import SPGE
+from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM, SPGE
 from improper_ros.experiments.paper.cases import PaperCase
 from improper_ros.experiments.paper.envs import make_env
 from improper_ros.experiments.paper.rollout import ControlledEnv, UniformStream, run_rollout
@@ -54,7 +54,7 @@ def learner_settings(algorithm: str, variant: str, case: PaperCase, seed: int) -
                                 "theta_init": initial_theta(case, seed), "seed": seed}
     if algorithm == "spge" and variant == "paper":
         # the paper rescales GradValue to norm 10 in the cartpole runs only
-        settings["spge_gradient_norm"] = 10.0 if case.env == "cartpole" else None
+        settings["spge_gradient_norm"] = PAPER_CARTPOLE_GRADIENT_NORM if case.env == "cartpole" else None
     if variant == "default":
         # a case may tune its default variant (documented in the case's notes)
         settings.update(case.extra.get("acil", {}) if algorithm in ("nac", "ac") else {})

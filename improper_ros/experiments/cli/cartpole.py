@@ -100,7 +100,9 @@ def run(args: argparse.Namespace) -> int:
     output: dict = {}
     search = None
     if args.search_delta:
-        search = search_delta(config, progress)
+        from improper_ros.experiments.paper.delta_rule import search_delta
+
+        search = search_delta(config.urdf, config.max_steps, progress)
         if search["pick"] is None:
             print("improper-ros experiment cartpole: the delta rule found no seed on its std ladder",
                   file=sys.stderr)
@@ -129,15 +131,6 @@ def run(args: argparse.Namespace) -> int:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(output, indent=2) + "\n")
     return 0
-
-
-def search_delta(config: CartpoleExperimentConfig, progress: bool) -> dict:
-    """The delta rule's search on the config's cartpole and episode cap, as JSON data."""
-    from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-    from improper_ros.experiments.paper.delta_rule import find_paper_delta
-
-    with CartpoleEnv(CartpoleConfig(urdf=config.urdf, max_steps=config.max_steps)) as env:
-        return find_paper_delta(env, progress=progress).as_dict()
 
 
 def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:

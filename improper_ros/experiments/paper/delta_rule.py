@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from improper_ros.envs.cartpole import CartpoleEnv
+from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
 from improper_ros.experiments.paper.batched import BatchedCartpole
 from improper_ros.experiments.paper.cartpole_operating_points import (
     FALLS_BAND,
@@ -126,3 +126,9 @@ def find_paper_delta(
             bar.update(len(seed_range))
     bar.close()
     return search
+
+
+def search_delta(urdf: str = "gym", max_steps: int = 500, progress: bool = False) -> dict[str, Any]:
+    """The rule's search on a cartpole of this URDF and episode cap, as JSON data."""
+    with CartpoleEnv(CartpoleConfig(urdf=urdf, max_steps=max_steps)) as env:
+        return find_paper_delta(env, progress=progress).as_dict()

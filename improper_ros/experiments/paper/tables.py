@@ -68,9 +68,7 @@ def falls_table(trials: int, learning_steps: int, max_steps: int = 500, search_d
     table["harsh"] = falls_experiment("harsh", trials, learning_steps, max_steps, seed)
     table["paper_values"] = PAPER_TABLE_VALUES
     if search_delta:
-        from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-        from improper_ros.experiments.paper.delta_rule import find_paper_delta
+        from improper_ros.experiments.paper import delta_rule
 
-        with CartpoleEnv(CartpoleConfig(max_steps=max_steps)) as env:
-            table["delta_search"] = find_paper_delta(env).as_dict()
+        table["delta_search"] = delta_rule.search_delta(max_steps=max_steps)
     return table

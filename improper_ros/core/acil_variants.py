@@ -85,7 +85,10 @@ def _addon_list(addons: Any) -> list[str]:
 
 def acil_config(algorithm: str, settings: Mapping[str, Any]) -> ACILConfig:
     """The ACILConfig that `settings` resolves to (validated)."""
-    values = resolve(settings)
+    return _config(algorithm, settings, resolve(settings))
+
+
+def _config(algorithm: str, settings: Mapping[str, Any], values: Mapping[str, Any]) -> ACILConfig:
     theta = settings.get("theta_init")
     config = ACILConfig(
         algorithm=algorithm, theta_init=list(theta) if theta else None, seed=int(settings.get("seed") or 0),
@@ -99,7 +102,7 @@ def build_acil(algorithm: str, num_controllers: int, state_dim: int, settings: M
     values = resolve(settings)
     addons = make_addons(list(values["robust_addons"]), float(values["min_gain"]),
                          float(values["trust_region_radius"]))
-    return ACIL(acil_config(algorithm, settings), num_controllers, state_dim, addons)
+    return ACIL(_config(algorithm, settings, values), num_controllers, state_dim, addons)
 
 
 def paper_deviations(settings: Mapping[str, Any]) -> dict[str, tuple[Any, Any]]:
@@ -127,6 +130,6 @@ def reconfigure(learner: ACIL, algorithm: str, settings: Mapping[str, Any]) -> N
     running = [addon.name for addon in learner.addons]
     if [addon.name for addon in make_addons(list(values["robust_addons"]))] != running:
         raise ValueError(f"robust_addons cannot change while learning (running: {running})")
-    learner.update_config(acil_config(algorithm, settings))
+    learner.update_config(_config(algorithm, settings, values))
     for addon in learner.addons:
         addon.set_options(float(values["min_gain"]), float(values["trust_region_radius"]))

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 MIXTURE = "mixture"
 MAX_PRIORITY = 255
@@ -51,7 +52,7 @@ class Source:
     timeout: float
     priority: int
 
-    @property
+    @cached_property  # read per input per tick; a frozen Source never changes it
     def clamped_priority(self) -> int:
         return min(max(int(self.priority), 0), MAX_PRIORITY)
 
@@ -120,10 +121,6 @@ class Arbiter:
     def _expired(source: Source, heard: float | None, now: float) -> bool:
         return source.timeout > 0 and (heard is None or now - heard > source.timeout)
 
-    def expired(self, name: str, now: float) -> bool:
-        source = self._by_name[name]
-        return self._expired(source, self._heard[name], now)
-
     def lock_engaged(self, lock: Source, now: float) -> bool:
         return self._lock_value[lock.name] or self._expired(lock, self._lock_heard[lock.name], now)
 
@@ -143,7 +140,9 @@ class Arbiter:
 
     def winner(self, now: float, mixture_fresh: bool = False) -> str | None:
         """The input whose messages are forwarded now; None when none is eligible."""
-        lock_priority = self.lock_priority(now)
+        return self._winner(now, mixture_fresh, self.lock_priority(now))
+
+    def _winner(self, now: float, mixture_fresh: bool, lock_priority: int) -> str | None:
         best, best_priority = None, 0
         for source in self.inputs:
             priority = source.clamped_priority
@@ -163,21 +162,20 @@ class Arbiter:
         if self.mixture_priority < lock_priority:
             masking = [lock.name for lock in self.engaged_locks(now) if lock.clamped_priority > self.mixture_priority]
             return Hold("masked", ",".join(masking))
-        winner = self.winner(now, mixture_fresh)
+        winner = self._winner(now, mixture_fresh, lock_priority)
         if winner is None or winner == MIXTURE:
             return None
         return Hold("overridden", winner)
 
     def refresh(self, now: float, mixture_fresh: bool = False) -> ActiveChange | None:
         """Recompute the active input; the change since the last call, if any."""
-        current = self.winner(now, mixture_fresh)
+        lock_priority = self.lock_priority(now)
+        current = self._winner(now, mixture_fresh, lock_priority)
         previous = self.active
         if current == previous:
             return None
         self.active = current
-        brake = (
-            self.zero_on_lock and previous is not None and self._priority_of(previous) < self.lock_priority(now)
-        )
+        brake = self.zero_on_lock and previous is not None and self._priority_of(previous) < lock_priority
         return ActiveChange(previous, current, brake)
 
     def _priority_of(self, name: str) -> int:

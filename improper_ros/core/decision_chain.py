@@ -44,14 +44,12 @@ class DecisionChain:
             raise ValueError(f"hold_ticks must be >= 1, got {hold_ticks}")
         self.hold_ticks = hold_ticks
         self.discount = discount  # gamma per tick, for the reward sum
-        self.decisions = 0  # completed decisions handed on
         self.cut = 0  # decisions dropped unfinished
         self._partial: _Partial | None = None
 
     def push(self, transition: Transition, decision: int, position: int) -> list[Transition]:
         """Tick transition number `position` (0-based) of decision `decision`; the decisions it completes."""
         if self.hold_ticks == 1:
-            self.decisions += 1
             return [transition]
         partial = self._partial
         continues = (
@@ -73,7 +71,6 @@ class DecisionChain:
         if partial.ticks < self.hold_ticks and not transition.done:
             return []
         self._partial = None
-        self.decisions += 1
         return [replace(partial.first, reward=partial.reward, next_state=transition.next_state, done=transition.done)]
 
     def reset(self) -> None:

@@ -201,7 +201,7 @@ def _check_learner(
     settings = learner_settings(merged, len(controllers))
     resolve(settings)  # variant, robust_addons and features agree
     if algorithm in ("nac", "ac"):
-        acil_config(algorithm, settings).validate()
+        acil_config(algorithm, settings)  # ValueError naming the bad field
     elif algorithm == "spge":
         make_learner("spge", len(controllers), 1, settings)
     elif algorithm == "exp3":

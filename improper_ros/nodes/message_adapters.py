@@ -62,6 +62,7 @@ _SCALAR_TYPES = ("Float64", "Float32", "Int8", "Int16", "Int32", "Int64", "UInt8
 _SCALAR_NAMES = frozenset(f"std_msgs/msg/{t}" for t in _SCALAR_TYPES)
 _ARRAY_TYPES = tuple(f"{t}MultiArray" for t in _SCALAR_TYPES)
 _TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
+_TWISTS = frozenset(("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped"))
 # the command types whose numbers command_limits applies to; any other type is forwarded untouched
 CLAMPED_FIELDS: dict[str, tuple[str, ...]] = {
     **{f"std_msgs/msg/{t}": ("data",) for t in (*_SCALAR_TYPES, *_ARRAY_TYPES)},
@@ -116,10 +117,19 @@ def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
     """Reject non-finite numeric commands (and arrays of another size than `size`, when set);
     clamp to limits = [low, high] (all numeric fields) if given. Other types pass untouched."""
     data = getattr(msg, "data", None)
-    if not limits and type(data) in (int, float) and type_name(msg) in _SCALAR_NAMES:
-        if not math.isfinite(data):
-            raise InputRejected("command field data holds NaN or inf")
-        return msg  # std_msgs scalar, no limits: the whole check is one isfinite
+    if not limits:
+        name = type_name(msg)
+        if type(data) in (int, float) and name in _SCALAR_NAMES:
+            if not math.isfinite(data):
+                raise InputRejected("command field data holds NaN or inf")
+            return msg  # std_msgs scalar, no limits: the whole check is one isfinite
+        if name in _TWISTS:
+            # field by field, no numpy: a joystick's path is latency-critical (a bad twist falls through
+            # to the loop below, which names the field)
+            twist = msg.twist if name == "geometry_msgs/msg/TwistStamped" else msg
+            linear, angular = twist.linear, twist.angular
+            if all(map(math.isfinite, (linear.x, linear.y, linear.z, angular.x, angular.y, angular.z))):
+                return msg
     fields = numeric_fields(msg)
     if size and fields == ["data"] and not isinstance(msg.data, int | float) and len(msg.data) != size:
         raise InputRejected(f"command has {len(msg.data)} values, expected {size}")

@@ -22,7 +22,6 @@ active input (and the zero_on_lock brake of a lock that times out).
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -47,11 +46,7 @@ IDLE = "idle"
 
 
 def finite_command(msg: Any) -> bool:
-    """No NaN or inf in a command (twists checked field by field: the joystick path is latency-critical)."""
-    twist = getattr(msg, "twist", msg)
-    linear, angular = getattr(twist, "linear", None), getattr(twist, "angular", None)
-    if linear is not None and angular is not None:
-        return all(map(math.isfinite, (linear.x, linear.y, linear.z, angular.x, angular.y, angular.z)))
+    """No NaN or inf in a command (message_adapters.check_command without limits)."""
     try:
         check_command(msg)
     except InputRejected:

@@ -80,7 +80,10 @@ COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 # Rewards pair with transitions first-in first-out: none may be dropped.
 REWARD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Learning outputs are for plots and bags: reliable.
-LEARNING_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+# Reliable keep-last drops what a lagging reader has not acknowledged once `depth` newer messages
+# are out: 1000 ticks of slack, as the recorder keeps (with 100, a loaded listener in the dwell ROS
+# test lost up to 2 % of mixer/probabilities)
+LEARNING_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber must see the current mixture (as cmd_vel_mux latches `active`).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 # seconds a newly named controller may take to come up before the log calls it stale

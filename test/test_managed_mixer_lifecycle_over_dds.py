@@ -111,6 +111,9 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
         bound = updates * LEARNING_RATE / (EXPLORATION / 2)
         moved = max(abs(a - b) for a, b in zip(_thetas(resumed), held_theta, strict=True))
         assert moved <= bound + 1e-12, (moved, bound)
+        # learning resumed: a step after the held ones, before the shutdown checkpoints it (asserted below)
+        harness.wait_for(lambda: harness.learning and harness.learning[-1][1]["steps"] > held_steps, 10.0,
+                         "an EXP3 step after the reactivation")
 
         shut_down = lifecycle.set("shutdown")
         assert lifecycle.state() == "finalized"

@@ -10,6 +10,7 @@ import sys
 from pathlib import Path
 
 from improper_ros.experiments.paper.cases import CASES, SIZES
+from improper_ros.experiments.trials.arguments import add_engine_arguments
 
 
 def register(experiment_subparsers: argparse._SubParsersAction) -> None:
@@ -30,6 +31,7 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--trials", type=int, default=None,
                         help="default-variant trials per case (default: the size's)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    add_engine_arguments(parser)
     parser.set_defaults(func=run, size="full")
     assert set(SIZES) >= {"tiny", "quick", "full"}
 
@@ -38,8 +40,11 @@ def run(args: argparse.Namespace) -> int:
     from improper_ros.experiments.paper.pipeline import run_paper
 
     summary = run_paper(args.out, args.size, args.cases, tables=not args.no_tables, progress=not args.quiet,
-                        seed=args.seed, trials=args.trials)
-    print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s)")
+                        seed=args.seed, trials=args.trials, workers=args.workers, scheduler=args.scheduler,
+                        cache=not args.no_cache)
+    engine = summary["engine"]
+    print(f"wrote {args.out / 'report.md'} ({summary['seconds']:.0f} s on {engine['where']}; "
+          f"{engine['ran']} tasks run, {engine['cached']} from the cache)")
     return 0
 
 

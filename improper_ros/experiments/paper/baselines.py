@@ -13,8 +13,9 @@ import numpy as np
 
 from improper_ros.envs import chain_mdp
 from improper_ros.experiments.paper.cases import PaperCase
-from improper_ros.experiments.paper.runner import run_trial
 from improper_ros.experiments.paper.stats import tail_mean
+from improper_ros.experiments.trials import tasks
+from improper_ros.experiments.trials.tasks import Task
 
 CHAIN_DISCOUNT = 0.9
 
@@ -25,11 +26,8 @@ def score_trial(case: PaperCase, trial: Any) -> float:
     return tail_mean(trial.costs)
 
 
-def score_mixture(case: PaperCase, probs: list[float], steps: int, seeds: list[int]) -> float:
-    if case.env == "chain":
-        return chain_mdp.exact_value(probs, CHAIN_DISCOUNT)
-    spec = "fixed:" + ",".join(str(p) for p in probs)
-    return float(np.mean([tail_mean(run_trial(case, spec, "default", steps, s).costs) for s in seeds]))
+def _fixed(probs: list[float]) -> str:
+    return "fixed:" + ",".join(str(p) for p in probs)
 
 
 def mixture_grid(m: int, points: int) -> list[list[float]]:
@@ -40,19 +38,37 @@ def mixture_grid(m: int, points: int) -> list[list[float]]:
     return [*corners, [1.0 / m] * m]
 
 
-def run_baselines(case: PaperCase, steps: int, seeds: list[int], grid: int,
-                  learner_scores: dict[str, list[float]] | None = None) -> dict[str, Any]:
-    better = max if case.env == "chain" else min
+def _mixtures(case: PaperCase, grid: int) -> list[list[float]]:
+    """Each controller alone, then the grid (the chain's values are exact: no trials)."""
     m = len(case.controllers)
-    singles = {name: score_mixture(case, list(np.eye(m)[i]), steps, seeds) for i, name in enumerate(case.controllers)}
+    return [list(np.eye(m)[i]) for i in range(m)] + mixture_grid(m, grid)
+
+
+def baseline_tasks(case: PaperCase, steps: int, seeds: list[int], grid: int) -> list[Task]:
+    """The trials the baselines need: every fixed mixture on every seed (queues), then EXP3 and AC."""
+    found = [] if case.env == "chain" else [
+        tasks.trial(case, _fixed(probs), "default", steps, s) for probs in _mixtures(case, grid) for s in seeds]
+    return found + [tasks.trial(case, algorithm, "default", steps, s) for algorithm in ("exp3", "ac") for s in seeds]
+
+
+def baselines_from(case: PaperCase, seeds: list[int], grid: int, trials: list[Any],
+                   learner_scores: dict[str, list[float]]) -> dict[str, Any]:
+    """The baselines from the trials of baseline_tasks (same order) and the learners' own scores."""
+    better = max if case.env == "chain" else min
+    mixtures = _mixtures(case, grid)
+    if case.env == "chain":
+        scores = [chain_mdp.exact_value(probs, CHAIN_DISCOUNT) for probs in mixtures]
+    else:
+        scores = [float(np.mean([tail_mean(t.costs) for t in trials[k * len(seeds):(k + 1) * len(seeds)]]))
+                  for k in range(len(mixtures))]
+        trials = trials[len(mixtures) * len(seeds):]
+    m = len(case.controllers)
+    singles = {name: scores[i] for i, name in enumerate(case.controllers)}
     best_single = better(singles, key=singles.get)
-    mixtures = [(probs, score_mixture(case, probs, steps, seeds)) for probs in mixture_grid(m, grid)]
-    best_probs, best_score = better(mixtures, key=lambda x: x[1])
-    learners = dict(learner_scores or {})
-    for algorithm in ("exp3", "nac", "ac"):
-        if algorithm not in learners:
-            learners[algorithm] = [score_trial(case, run_trial(case, algorithm, "default", steps, s))
-                                   for s in seeds]
+    best_probs, best_score = better(list(zip(mixtures[m:], scores[m:], strict=True)), key=lambda x: x[1])
+    learners = dict(learner_scores)
+    for k, algorithm in enumerate(("exp3", "ac")):
+        learners[algorithm] = [score_trial(case, t) for t in trials[k * len(seeds):(k + 1) * len(seeds)]]
     return {
         "score": "V(s_1), higher is better" if case.env == "chain" else "tail mean backlog, lower is better",
         "singles": singles, "best_single": [best_single, singles[best_single]],

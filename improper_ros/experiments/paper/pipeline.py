@@ -264,7 +264,7 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     summary["seconds"] = time.perf_counter() - began
     # the workers' CPU time: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = sum(o.cpu_seconds for o in all_outcomes)
-    summary["engine"] = {"where": where, "tasks": len(all_outcomes), "ran": ran, "cached": hits,
+    summary["engine"] = {"where": where, "tasks": ran + hits, "ran": ran, "cached": hits,
                          "task_seconds": sum(o.seconds for o in all_outcomes)}
     write_report(summary, out)
     return summary

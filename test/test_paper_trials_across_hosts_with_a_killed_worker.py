@@ -1,0 +1,85 @@
+"""The tiny paper pipeline on a Dask scheduler on host A with one worker on each of hosts B and C
+(network namespaces on one bridge, multi_host_network); the worker on B is killed (SIGKILL, with its
+nanny) midway, and the run still finishes, with the summary of a sequential run: the scheduler ran
+B's lost tasks on C.
+
+Measured (2 cores, shared): the run took 40-60 s; B was killed once the client had cached 15 tasks.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+from multi_host_network import bridged_hosts, namespaces_unavailable
+from paper_summaries import without_timings
+
+PORT = 8786
+
+
+def _require_namespaces() -> None:
+    reason = namespaces_unavailable()
+    if reason is not None:
+        if os.environ.get("CI") == "true":
+            pytest.fail(f"CI=true: the multi-host test must run, but {reason}")
+        pytest.skip(f"multi-host test needs network namespaces: {reason}")
+
+
+def _entries(cache: Path) -> int:
+    return sum(1 for p in cache.glob("*/*") if p.suffix in (".npz", ".json") and not p.name.startswith("."))
+
+
+def _start(command: list[str], log: Path) -> subprocess.Popen:
+    return subprocess.Popen(command, stdout=log.open("wb"), stderr=subprocess.STDOUT, start_new_session=True)
+
+
+def _stop(process: subprocess.Popen) -> None:
+    if process.poll() is None:
+        os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+
+
+def test_paper_trials_across_three_hosts_survive_a_killed_worker(tmp_path: Path) -> None:
+    _require_namespaces()
+    sequential = tmp_path / "sequential"
+    paper = [sys.executable, "-m", "improper_ros.experiments.cli.paper", "--tiny", "--quiet"]
+    subprocess.run([*paper, "--out", str(sequential), "--workers", "0", "--no-cache"], check=True, timeout=300)
+
+    with bridged_hosts(["a", "b", "c"]) as net:
+        address = f"tcp://{net.address['a']}:{PORT}"
+        processes = {"scheduler": _start([*net.launcher("a"), sys.executable, "-m", "distributed.cli.dask_scheduler",
+                                          "--host", net.address["a"], "--port", str(PORT), "--no-dashboard"],
+                                         tmp_path / "scheduler.log")}
+        try:
+            for host in ("b", "c"):
+                worker = [sys.executable, "-m", "distributed.cli.dask_worker", address, "--host", net.address[host],
+                          "--nworkers", "1", "--nthreads", "1", "--no-dashboard", "--name", f"worker-{host}"]
+                processes[host] = _start([*net.launcher(host), *worker], tmp_path / f"worker-{host}.log")
+            out = tmp_path / "distributed"
+            client = _start([*net.launcher("a"), *paper, "--out", str(out), "--scheduler", address],
+                            tmp_path / "client.log")
+            processes["client"] = client
+            deadline = time.monotonic() + 240
+            while _entries(out / ".trials") < 15:
+                assert client.poll() is None, (tmp_path / "client.log").read_text()[-2000:]
+                assert time.monotonic() < deadline, "no 15 tasks finished in 240 s"
+                time.sleep(0.05)
+            scheduler_log = (tmp_path / "scheduler.log").read_text()
+            assert "worker-b" in scheduler_log and "worker-c" in scheduler_log  # both hosts took part
+            _stop(processes.pop("b"))  # the worker on B and its nanny: B's tasks are lost with it
+            assert client.wait(timeout=300) == 0, (tmp_path / "client.log").read_text()[-2000:]
+        finally:
+            for process in processes.values():
+                _stop(process)
+        scheduler_log = (tmp_path / "scheduler.log").read_text()
+        assert "Remove worker" in scheduler_log and "worker-b" in scheduler_log.split("Remove worker", 1)[1][:400]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["engine"]["where"] == f"dask scheduler {address}"
+    assert summary["engine"]["ran"] == summary["engine"]["tasks"]
+    assert without_timings(summary) == without_timings(json.loads((sequential / "summary.json").read_text()))

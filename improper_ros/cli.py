@@ -18,6 +18,7 @@ SUBCOMMANDS = {
     "evaluate": "improper_ros.evaluate.cli",
     "bag": "improper_ros.bag.cli",
     "bench": "improper_ros.experiments.cli.bench",
+    "sweep": "improper_ros.experiments.cli.sweep",
 }
 
 

@@ -11,7 +11,7 @@ The recorded mixture is pi_theta = softmax(theta) (for SPGE without the perturba
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -62,13 +62,18 @@ def learner_settings(algorithm: str, variant: str, case: PaperCase, seed: int) -
     return settings
 
 
-def make_learner(algorithm: str, variant: str, case: PaperCase, seed: int, state_dim: int) -> Learner:
-    """nac / ac (ACIL), spge, exp3, or fixed:<p0>,<p1>,...; variant default (robust) | paper."""
+def make_learner(algorithm: str, variant: str, case: PaperCase, seed: int, state_dim: int,
+                 overrides: Mapping[str, Any] | None = None) -> Learner:
+    """nac / ac (ACIL), spge, exp3, or fixed:<p0>,<p1>,...; variant default (robust) | paper.
+
+    `overrides`: learner settings (core.learners.make_learner's names) on top of the case's, e.g. a sweep's.
+    """
     m = len(case.controllers)
     if algorithm.startswith("fixed:"):
         probabilities = [float(p) for p in algorithm.removeprefix("fixed:").split(",")]
         return make_named_learner("fixed", m, state_dim, {"fixed_probabilities": probabilities})
-    return make_named_learner(algorithm, m, state_dim, learner_settings(algorithm, variant, case, seed))
+    return make_named_learner(algorithm, m, state_dim,
+                              {**learner_settings(algorithm, variant, case, seed), **(overrides or {})})
 
 
 def common_random_numbers(learner: SPGE) -> Callable[[ControlledEnv, UniformStream], None]:
@@ -99,10 +104,13 @@ def run_trial(
     schedule_steps: int | None = None,
     cartpole: Any | None = None,
     progress: Callable[[int], None] | None = None,
+    settings: Mapping[str, Any] | None = None,
 ) -> Trial:
-    """`steps` environment steps; rate switches are placed for a run of schedule_steps (default steps)."""
+    """`steps` environment steps; rate switches are placed for a run of schedule_steps (default steps).
+
+    `settings`: learner settings on top of the case's (make_learner's overrides)."""
     env = make_env(case, schedule_steps or steps, seed, cartpole)
-    learner = make_learner(algorithm, variant, case, seed, env.state_dim)
+    learner = make_learner(algorithm, variant, case, seed, env.state_dim, settings)
     spge = isinstance(learner, SPGE)
     crn = spge and variant == "default" and bool(case.extra.get("crn")) and learner.config.antithetic
     rollout = run_rollout(

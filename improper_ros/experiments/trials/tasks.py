@@ -35,6 +35,7 @@ class Task:
     schedule_steps: int | None = None
     function: str = ""  # kind "call": "module:function" inside improper_ros
     arguments: tuple[tuple[str, Any], ...] = field(default=())  # kind "call": keyword arguments, sorted
+    settings: tuple[tuple[str, Any], ...] = field(default=())  # kind "trial": learner settings on the case's
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -47,7 +48,7 @@ class Task:
         spec = {"kind": self.kind, "case": dataclasses.asdict(self.case) if self.case else None,
                 "algorithm": self.algorithm, "variant": self.variant, "steps": self.steps, "seed": self.seed,
                 "schedule_steps": self.schedule_steps, "function": self.function,
-                "arguments": [list(a) for a in self.arguments]}
+                "arguments": [list(a) for a in self.arguments], "settings": [list(a) for a in self.settings]}
         return hashlib.sha256(json.dumps(spec, sort_keys=True, default=str).encode()).hexdigest()[:32]
 
     @property
@@ -58,8 +59,9 @@ class Task:
 
 
 def trial(case: PaperCase, algorithm: str, variant: str, steps: int, seed: int,
-          schedule_steps: int | None = None) -> Task:
-    return Task("trial", case, algorithm, variant, steps, seed, schedule_steps)
+          schedule_steps: int | None = None, settings: dict[str, Any] | None = None) -> Task:
+    return Task("trial", case, algorithm, variant, steps, seed, schedule_steps,
+                settings=tuple(sorted((settings or {}).items())))
 
 
 def paper(case: PaperCase, steps: int, seed: int) -> Task:
@@ -107,4 +109,4 @@ def _run(task: Task) -> Any:
     from improper_ros.experiments.paper.runner import run_trial
 
     return run_trial(task.case, task.algorithm, task.variant, task.steps, task.seed,
-                     schedule_steps=task.schedule_steps, cartpole=cartpole)
+                     schedule_steps=task.schedule_steps, cartpole=cartpole, settings=dict(task.settings))

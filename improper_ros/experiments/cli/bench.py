@@ -28,6 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="bench/demo_throughput.py output, included when the file exists")
     parser.add_argument("--dwell-json", type=Path, default=Path("build/dwell.json"),
                         help="bench/dwell_convergence.py output (make bench runs it), included when the file exists")
+    parser.add_argument("--trials-json", type=Path, default=Path("build/parallel_trials.json"),
+                        help="bench/parallel_trials.py output (make bench runs it), included when the file exists")
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
@@ -43,9 +45,9 @@ def run(args: argparse.Namespace) -> int:
 
     summary = args.paper_dir / "summary.json"
     if not (args.reuse and summary.is_file()):
-        run_paper(args.paper_dir, "quick")
+        run_paper(args.paper_dir, "quick", cache=False)  # its wall time is reported: no cached trials
     latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
     write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json,
-                     args.throughput_json, args.dwell_json)
+                     args.throughput_json, args.dwell_json, args.trials_json)
     print(f"wrote {args.out}")
     return 0

@@ -34,7 +34,7 @@ from improper_ros.experiments.paper.cases import SIZE_SETTINGS, PaperCase, Phase
 from improper_ros.experiments.paper.runner import Trial, run_trial
 from improper_ros.experiments.paper.stats import c_t_summary
 from improper_ros.experiments.trials import tasks
-from improper_ros.experiments.trials.engine import Engine
+from improper_ros.experiments.trials.engine import Engine, Stage
 from improper_ros.experiments.trials.tasks import Outcome, Task
 
 SPEEDUP = 100
@@ -146,7 +146,9 @@ class CasePlan:
             budget = math.ceil(budget / case.record_every) * case.record_every
             self.phases.append((phase, mine, reference, budget))
 
-    def paper_tasks(self) -> list[Task]:
+    def paper_tasks_after(self, outcomes: list[Outcome]) -> list[Task]:
+        """Stage 2's tasks, from stage 1's outcomes."""
+        self.take_first(outcomes)
         return [tasks.paper(self.case.phase_case(phase), budget, self.seed + s)
                 for phase, _, _, budget in self.phases for s in range(self.size.paper_trials)]
 
@@ -241,26 +243,21 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     began = time.perf_counter()
     plans = [CasePlan(case, size, seed) for case in selected]
     with Engine(workers, scheduler, out / ".trials" if cache else None, progress, desc="paper") as engine:
-        first = [plan.first_tasks() for plan in plans]
         table_tasks = _table_tasks(size_name, size, seed, selected) if tables else {}
-        flat = engine.run([t for group in [*first, *table_tasks.values()] for t in group])
-        groups = _split(flat, [len(g) for g in [*first, *table_tasks.values()]])
-        for plan, outcomes in zip(plans, groups, strict=False):
-            plan.take_first(outcomes)
-        table_outcomes = dict(zip(table_tasks, groups[len(plans):], strict=True))
-        second = [plan.paper_tasks() for plan in plans]
-        paper_outcomes = _split(engine.run([t for group in second for t in group]), [len(g) for g in second])
-        results = {plan.case.name: plan.result(outcomes) for plan, outcomes in zip(plans, paper_outcomes,
-                                                                                   strict=True)}
+        # a case's paper-variant trials start as soon as its default trials are done (they set the budgets)
+        stages = [Stage(plan.first_tasks(), then=plan.paper_tasks_after) for plan in plans]
+        done = engine.run_stages([*stages, *(Stage(t) for t in table_tasks.values())])
+        results = {plan.case.name: plan.result(second) for plan, (_, second) in zip(plans, done, strict=False)}
+        table_outcomes = {name: first for name, (first, _) in zip(table_tasks, done[len(plans):], strict=True)}
         ran, where = engine.ran, engine.where
         hits = engine.cache.hits if engine.cache is not None else 0
+    all_outcomes = [o for first, second in done for o in (*first, *second)]
     for name, result in results.items():
         plot_case(result, out / f"{name}.png")
     summary: dict[str, Any] = {"size": size_name, "size_settings": dataclasses.asdict(size), "seed": seed,
                                "cases": results}
     if tables:
         summary.update(_tables_from(size, seed, table_outcomes))
-    all_outcomes = [o for group in [*groups, *paper_outcomes] for o in group]
     summary["seconds"] = time.perf_counter() - began
     # the workers' CPU time: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = sum(o.cpu_seconds for o in all_outcomes)
@@ -268,11 +265,3 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
                          "task_seconds": sum(o.seconds for o in all_outcomes)}
     write_report(summary, out)
     return summary
-
-
-def _split(items: list[Outcome], sizes: list[int]) -> list[list[Outcome]]:
-    groups, start = [], 0
-    for size in sizes:
-        groups.append(items[start:start + size])
-        start += size
-    return groups

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import logging
 import os
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
 from typing import Any
@@ -46,6 +47,7 @@ class Engine:
         self.cache = TrialCache(cache) if cache is not None else None
         self.bar = tqdm(total=0, desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
         self.ran = 0  # tasks computed by this engine (not taken from the cache)
+        self._memo: dict[str, Outcome] = {}  # task key -> outcome: the same task twice runs once
         self._client: Any = None
         self._cluster: Any = None
 
@@ -78,43 +80,125 @@ class Engine:
 
     def run(self, tasks: Sequence[Task]) -> list[Outcome]:
         """Every task's outcome, in the order of `tasks`."""
-        self.bar.total += len(tasks)
-        self.bar.refresh()
-        by_key: dict[str, list[int]] = {}  # the same task twice runs once
-        for index, task in enumerate(tasks):
-            by_key.setdefault(task.key(), []).append(index)
-        done: dict[str, Outcome] = {}
-        missing = []
-        for key, indices in by_key.items():
-            cached = self.cache.get(tasks[indices[0]]) if self.cache is not None else None
-            if cached is None:
-                missing.append((key, tasks[indices[0]]))
-            else:
-                done[key] = cached
-                self.bar.update(len(indices))
-        for key, outcome in self._compute(missing):
-            task = tasks[by_key[key][0]]
-            if task.kind == "call":
-                outcome = Outcome(normalise(outcome.value), outcome.seconds, outcome.cpu_seconds)
-            if self.cache is not None:
-                self.cache.put(task, outcome)
-            done[key] = outcome
-            self.ran += 1
-            self.bar.set_postfix_str(task.label, refresh=False)
-            self.bar.update(len(by_key[key]))
-        return [done[task.key()] for task in tasks]
+        return self.run_stages([Stage(list(tasks))])[0][0]
 
-    def _compute(self, pending: list[tuple[str, Task]]) -> Iterator[tuple[str, Outcome]]:
+    def run_stages(self, stages: Sequence[Stage]) -> list[tuple[list[Outcome], list[Outcome]]]:
+        """Each stage's tasks, then the tasks its `then` makes of their outcomes, as soon as they are done.
+
+        Returns, per stage, (outcomes of its tasks, outcomes of its follow-up tasks), each in task order. A
+        stage's follow-ups start while other stages still run (no barrier), ahead of tasks not yet started.
+        """
+        runs = [_StageRun(stage) for stage in stages]
+        self.bar.total += sum(len(stage.tasks) for stage in stages)
+        self.bar.refresh()
         if self._client is None:
-            for key, task in pending:
-                yield key, _guarded(task)
-            return
+            for run in runs:
+                run.first = [self._inline(task) for task in run.stage.tasks]
+                follow = run.stage.then(run.first) if run.stage.then else []
+                self.bar.total += len(follow)
+                run.second = [self._inline(task) for task in follow]
+            return [(run.first, run.second) for run in runs]
+        return self._distributed(runs)
+
+    def _cached(self, task: Task) -> Outcome | None:
+        return self.cache.get(task) if self.cache is not None else None
+
+    def _finish(self, task: Task, outcome: Outcome) -> Outcome:
+        if task.kind == "call":
+            outcome = Outcome(normalise(outcome.value), outcome.seconds, outcome.cpu_seconds)
+        if self.cache is not None:
+            self.cache.put(task, outcome)
+        self.ran += 1
+        self.bar.set_postfix_str(task.label, refresh=False)
+        return outcome
+
+    def _inline(self, task: Task) -> Outcome:
+        key = task.key()
+        if key not in self._memo:
+            cached = self._cached(task)
+            self._memo[key] = cached if cached is not None else self._finish(task, _guarded(task))
+        self.bar.update()
+        return self._memo[key]
+
+    def _distributed(self, runs: list[_StageRun]) -> list[tuple[list[Outcome], list[Outcome]]]:
         from distributed import as_completed
 
-        futures = {self._client.submit(_guarded, task, key=f"{task.label}-{key}", pure=False): key
-                   for key, task in pending}
-        for future in as_completed(futures):
-            yield futures[future], future.result()  # a task's error is raised here, naming the task
+        waiting: dict[str, list[tuple[_StageRun, int, int]]] = {}  # task key -> (stage, level, position)
+        tasks_by_key: dict[str, Task] = {}
+        completed = as_completed()
+
+        def schedule(run: _StageRun, level: int, tasks: list[Task]) -> None:
+            outcomes: list[Outcome | None] = [None] * len(tasks)
+            if level == 0:
+                run.pending_first = outcomes
+            else:
+                run.pending_second = outcomes
+            run.left[level] = len(tasks)
+            for position, task in enumerate(tasks):
+                key = task.key()
+                if key in self._memo:
+                    deliver(run, level, position, self._memo[key])
+                    continue
+                if key in waiting:
+                    waiting[key].append((run, level, position))
+                    continue
+                cached = self._cached(task)
+                if cached is not None:
+                    self._memo[key] = cached
+                    deliver(run, level, position, cached)
+                    continue
+                waiting[key] = [(run, level, position)]
+                tasks_by_key[key] = task
+                # follow-ups first: they are the long paper-variant trials that the run waits for at the end
+                completed.add(self._client.submit(_guarded, task, key=f"{task.label}-{key}", pure=False,
+                                                  priority=level))
+            if not tasks:
+                done_level(run, level)
+
+        def deliver(run: _StageRun, level: int, position: int, outcome: Outcome) -> None:
+            (run.pending_first if level == 0 else run.pending_second)[position] = outcome
+            run.left[level] -= 1
+            self.bar.update()
+            if run.left[level] == 0:
+                done_level(run, level)
+
+        def done_level(run: _StageRun, level: int) -> None:
+            if level == 0:
+                run.first = list(run.pending_first)
+                follow = run.stage.then(run.first) if run.stage.then else []
+                self.bar.total += len(follow)
+                self.bar.refresh()
+                schedule(run, 1, follow)
+            else:
+                run.second = list(run.pending_second)
+
+        for run in runs:
+            schedule(run, 0, run.stage.tasks)
+        for future in completed:
+            key = future.key.rsplit("-", 1)[1]
+            outcome = self._finish(tasks_by_key[key], future.result())  # a task's error is raised here
+            self._memo[key] = outcome
+            for run, level, position in waiting.pop(key):
+                deliver(run, level, position, outcome)
+        return [(run.first, run.second) for run in runs]
+
+
+@dataclass
+class Stage:
+    """Tasks, and optionally what to run once they are all done (made from their outcomes)."""
+
+    tasks: list[Task]
+    then: Callable[[list[Outcome]], list[Task]] | None = None
+
+
+@dataclass
+class _StageRun:
+    stage: Stage
+    first: list[Outcome] = field(default_factory=list)
+    second: list[Outcome] = field(default_factory=list)
+    pending_first: list[Any] = field(default_factory=list)
+    pending_second: list[Any] = field(default_factory=list)
+    left: list[int] = field(default_factory=lambda: [0, 0])
 
 
 def _guarded(task: Task) -> Outcome:

@@ -32,6 +32,9 @@ Safety rules, per DESIGN.md:
   transition of its last active tick.
 - Learning happens only from ticks whose command was sampled from pi; a
   held tick still consumes its reward (pairing.py), so pairing stays in step.
+- Rewards: lock-step pairs them first-in first-out (pairing.py); timer mode
+  gives each tick the rewards received during it, aggregated by
+  `reward_aggregation` (core/tick_window.py), whatever the reward topic's rate.
 - Dwell (`hold_ticks` k): a sampled controller is kept for k consecutive
   ticks while it stays fresh; the learner sees one transition per k-tick
   decision (core/decision_chain.py). k = 1 samples every tick.
@@ -49,7 +52,8 @@ from improper_ros.core.arbitration import Hold
 from improper_ros.core.decision_chain import DecisionChain
 from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import restricted_probabilities, sample
-from improper_ros.core.pairing import CommandBuffer, TransitionAssembler
+from improper_ros.core.pairing import CommandBuffer, Transition, TransitionAssembler
+from improper_ros.core.tick_window import TickWindowAssembler, check_aggregation
 
 INACTIVE = Hold("suspended", "the lifecycle state (not active)")
 
@@ -118,6 +122,7 @@ class MixerCore:
         gate: Callable[[float], Hold | None] | None = None,
         hold_ticks: int = 1,
         discount: float = 0.9,
+        reward_aggregation: str = "mean",
     ) -> None:
         self._check_controllers(controllers)
         self.controllers = list(controllers)
@@ -128,7 +133,11 @@ class MixerCore:
         self.controller_timeouts: dict[str, float] = dict(controller_timeouts or {})
         self.learning_enabled = learning_enabled
         self.buffers = [CommandBuffer() for _ in controllers]
-        self.assembler = TransitionAssembler(uses_done=episodic)
+        self.assembler = (
+            TransitionAssembler(uses_done=episodic)
+            if lockstep
+            else TickWindowAssembler(reward_aggregation, uses_done=episodic)
+        )
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
@@ -151,6 +160,10 @@ class MixerCore:
         self._stamp: object = None
         self._waiting: tuple[int, int, np.ndarray, float] | None = None  # tick, controller, probs, deadline
         self.last_decision: Decision | None = None
+        self._opened_at: float | None = None  # clock reading of the latest tick
+        # timer mode: (window start, window end, reward) of the latest tick transition handed to learning
+        self.last_learned: tuple[float, float, float] | None = None
+        self._window: tuple[float, float] | None = None  # the window that the opening tick just closed
 
     @staticmethod
     def _check_controllers(controllers: Sequence[str]) -> None:
@@ -230,6 +243,8 @@ class MixerCore:
         if held is not None:
             self._held = held
         self.counters.override_steps += 1
+        if not self.lockstep:
+            self.assembler.on_unlearned_forward()  # the open tick's window is not the mixture's alone
         if self.lockstep and self.tick >= 0:
             # the simulator steps on it: one reward to consume, never to learn from
             self.assembler.on_unlearned_step()
@@ -357,6 +372,8 @@ class MixerCore:
         self.counters.ticks += 1
         self._waiting = None
         self._state = state
+        self._window = None if self._opened_at is None else (self._opened_at, now)
+        self._opened_at = now
         self._learn(self.assembler.on_state(state, self.tick))
         self._held = self.hold(now)
         if self._held is not None:
@@ -421,13 +438,15 @@ class MixerCore:
             self.counters.switches += 1
         self._last_forwarded = index
 
-    def _learn(self, transitions: list) -> int:
+    def _learn(self, transitions: list[Transition]) -> int:
         if not transitions:
             return 0
         # suspended: not even a transition of the last active tick, so a checkpoint taken now stays the last word
         if not self.learning_enabled or self._held is not None or self.suspended:
             self.counters.unlearned += len(transitions)
             return 0
+        if not self.lockstep and self._window is not None:
+            self.last_learned = (*self._window, transitions[-1].reward)
         if self.hold_ticks > 1:
             transitions = [
                 decision
@@ -438,6 +457,11 @@ class MixerCore:
             self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done)
         self.counters.transitions += len(transitions)
         return len(transitions)
+
+    def set_reward_aggregation(self, aggregation: str) -> None:
+        """Timer mode: mean | sum | latest over a tick's rewards, from the open tick's window on."""
+        if not self.lockstep:
+            self.assembler.aggregation = check_aggregation(aggregation)
 
     def set_learner(self, learner: Learner) -> None:
         self.learner = learner

@@ -1,0 +1,140 @@
+"""Timer-mode pairing: a tick's reward is what the reward topic said during that tick.
+
+With `tick: timer` the mixer ticks at its own rate and the reward topic runs
+at another (a simulator's physics rate, a slow tracking monitor). First-in
+first-out pairing (pairing.TransitionAssembler, lock-step's rule) then slips:
+at three rewards per tick the k-th reward, published during tick k/3, would
+be taken as tick k's. Here tick t owns the window [tick t, tick t+1): every
+reward message received in it, and nothing else. When tick t+1 opens, tick
+t's transition (s_t, m_t, r_t, s_{t+1}) is complete:
+
+- r_t aggregates the window's rewards (`reward_aggregation`): `mean`
+  (default; a sampled reward signal such as -|cross-track error|, whatever
+  its rate), `sum` (rewards as increments, e.g. one per physics step) or
+  `latest` (the last one received).
+- A window with no reward message (a reward topic slower than the ticks, or
+  a late one) gets the latest reward received, as the state is held: a
+  zero-order hold of the reward signal. Every tick closed without a reward
+  message counts in `ticks_without_reward`. With no reward received yet in this episode (before the first, after a
+  `done` or a reset) there is nothing to hold: the tick's transition is
+  dropped and counted in `dropped` (with hold_ticks > 1 that cuts the
+  decision, decision_chain.py).
+- done_t is true when any `done` message in the window was true.
+
+A tick whose command was forwarded but must not be learned from (an override
+input or a lock won it, `on_unlearned_forward`) still owns its window, so its
+rewards cannot slide onto a learned tick; its transition is consumed unlearned
+(`discarded`). A tick nothing was forwarded on has no transition either.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from improper_ros.core.pairing import Transition
+
+REWARD_AGGREGATIONS = ("mean", "sum", "latest")
+_UNLEARNED = -1  # selection marker of a forwarded tick that must not be learned from
+
+
+def check_aggregation(aggregation: str) -> str:
+    if aggregation not in REWARD_AGGREGATIONS:
+        raise ValueError(f"reward_aggregation {aggregation!r} is not one of {', '.join(REWARD_AGGREGATIONS)}")
+    return aggregation
+
+
+@dataclass
+class _OpenTick:
+    state: np.ndarray
+    tick: int
+    controller: int | None = None  # None: nothing forwarded; _UNLEARNED: forwarded, not learned from
+    probs_used: np.ndarray | None = None
+    total: float = 0.0
+    count: int = 0
+    last: float = 0.0
+    done: bool = False
+
+
+class TickWindowAssembler:
+    """Builds (s_t, m_t, r_t, s_{t+1}) from timer ticks and the rewards received between them."""
+
+    # same interface as pairing.TransitionAssembler, which MixerCore uses in lock-step
+    max_pending = 64
+
+    def __init__(self, aggregation: str = "mean", uses_done: bool = False) -> None:
+        self.aggregation = check_aggregation(aggregation)
+        self.uses_done = uses_done
+        self._open: _OpenTick | None = None
+        self._held_reward: float | None = None  # the latest reward of this episode
+        self.ticks_without_reward = 0  # closed ticks that received no reward message
+        self.discarded = 0  # transitions of unlearned ticks
+        self.dropped = 0  # rewards before the first tick; ticks with no reward to hold
+
+    def on_state(self, state: np.ndarray, tick: int) -> list[Transition]:
+        """Tick `tick` opens with the (held) state; closes the previous tick's window."""
+        closing, self._open = self._open, _OpenTick(state, tick)
+        if closing is None:
+            return []
+        reward = self._close(closing)
+        if closing.controller is None:
+            return []
+        if closing.controller == _UNLEARNED:
+            self.discarded += 1
+            return []
+        if reward is None:
+            self.dropped += 1
+            return []
+        return [Transition(closing.state, closing.controller, closing.probs_used, reward, state, closing.tick,
+                           closing.done)]
+
+    def on_selection(self, controller: int, probs_used: np.ndarray) -> None:
+        """The controller chosen (and forwarded) at the open tick."""
+        if self._open is None:
+            raise RuntimeError("a selection needs a state first")
+        if self._open.controller != _UNLEARNED:
+            self._open.controller, self._open.probs_used = controller, probs_used
+
+    def on_unlearned_forward(self) -> None:
+        """Something the mixture did not sample was forwarded during the open tick: not learned from."""
+        if self._open is not None:
+            self._open.controller, self._open.probs_used = _UNLEARNED, None
+
+    def on_unlearned_step(self) -> None:
+        """Timer mode has no per-command steps: the same as on_unlearned_forward."""
+        self.on_unlearned_forward()
+
+    def on_reward(self, reward: float) -> list[Transition]:
+        """A reward, for the open tick's window; transitions complete only when the next tick opens."""
+        window = self._open
+        if window is None:
+            self.dropped += 1
+            return []
+        window.total += reward
+        window.count += 1
+        window.last = reward
+        return []
+
+    def on_done(self, done: bool) -> list[Transition]:
+        if self.uses_done and self._open is not None:
+            self._open.done = self._open.done or bool(done)
+        return []
+
+    def reset(self) -> None:
+        """Forget the open tick and the held reward (an episode reset, a new learner or controller set)."""
+        self._open = None
+        self._held_reward = None
+
+    def _close(self, window: _OpenTick) -> float | None:
+        if window.count:
+            reward = {"mean": window.total / window.count, "sum": window.total, "latest": window.last}[
+                self.aggregation
+            ]
+            self._held_reward = window.last
+        else:
+            reward = self._held_reward
+            self.ticks_without_reward += 1
+        if window.done:
+            self._held_reward = None  # the next episode's first tick must not take this one's reward
+        return reward

@@ -116,12 +116,13 @@ def test_timer_ticks_held_consume_their_reward() -> None:
     core.on_command("b", "B", 0.0)
     gate.hold = Hold("overridden", "joy")
     assert core.on_timer(STATE, 0.1) is None
+    core.on_reward(-9.0)  # received during the held tick: its own, never learned
     gate.hold = None
     decision = core.on_timer(STATE, 0.2)
-    core.on_reward(-9.0)  # the held tick's
     core.on_reward(-1.0)
     core.on_timer(STATE, 0.3)
     assert [(c, r) for c, r, _ in core.learner.seen] == [(decision.controller, -1.0)]
+    assert core.assembler.discarded == 1
 
 
 def test_carry_over_keeps_kept_weights_and_starts_newcomers_at_their_mean() -> None:

@@ -16,6 +16,8 @@ mixer:
     tick: timer                                    # ROS clock: honours use_sim_time
     rate_hz: 20.0
     hold_ticks: 10                                 # dwell: a sampled controller drives for 0.5 s
+    reward_aggregation: mean                       # mean | sum | latest of the rewards received during a tick;
+                                                   # a tick with none takes the latest (ticks_without_reward)
     mixture_priority: 10                           # the learned mixture among the inputs below
     zero_on_lock: true                             # one zero command when a lock masks what was driving
     topics:                                        # twist_mux's layout, unchanged

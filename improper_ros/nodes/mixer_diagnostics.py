@@ -7,6 +7,11 @@ excluded as stale), `rejected_state|reward|command`. `mixture` says whether
 the mixture is forwarding, or who holds it off ("overridden by teleop",
 "masked by e_stop") and so why nothing is being learned.
 
+Timer mode adds how rewards meet ticks (core/tick_window.py):
+`reward_aggregation`, `ticks_without_reward` (ticks that took the held
+reward, or had none) and the latest tick handed to learning, as its window on
+the node's clock and its reward (`last_learned_window`, `last_learned_reward`).
+
 Freshness shown next to the ages it is judged by. In timer mode a controller
 is fresh while its age is within its timeout. In lock-step the mixer's own
 rule applies while states arrive (controllers answer each state, so silence
@@ -101,6 +106,8 @@ def mixer_status(
         pairing_dropped=core.assembler.dropped,
         learning_enabled=core.learning_enabled,
     )
+    if not core.lockstep:
+        values.update(timer_pairing(core))
     if core.learner is None:
         problems.append("waiting for the first valid state")
     else:
@@ -122,6 +129,18 @@ def mixer_status(
     status.message = "; ".join(problems) if problems else "all controllers fresh"
     status.values = [KeyValue(key=k, value=str(v)) for k, v in values.items()]
     return status
+
+
+def timer_pairing(core: MixerCore) -> dict[str, Any]:
+    """Timer mode: how rewards meet ticks (core/tick_window.py), and the latest tick the learner got."""
+    values: dict[str, Any] = {
+        "reward_aggregation": core.assembler.aggregation,
+        "ticks_without_reward": core.assembler.ticks_without_reward,
+    }
+    if core.last_learned is not None:
+        start, end, reward = core.last_learned
+        values.update(last_learned_window=f"{start:.6f},{end:.6f}", last_learned_reward=f"{reward:.6f}")
+    return values
 
 
 class SwitchRate:

@@ -77,7 +77,7 @@ from improper_ros.nodes.node_main import run_node
 
 # Commands and states: keep-last, reliable, small depth (a late command is worthless).
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
-# Rewards pair with transitions first-in first-out: none may be dropped.
+# Rewards pair with transitions (first-in first-out, or by tick window on a timer): none may be dropped.
 REWARD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Learning outputs are for plots and bags: reliable.
 # Reliable keep-last drops what a lagging reader has not acknowledged once `depth` newer messages
@@ -121,6 +121,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
             controller_timeouts=parse_controller_timeouts(self._p("controller_timeouts")),
             hold_ticks=int(self._p("hold_ticks")),
             discount=float(self._p("discount")),
+            reward_aggregation=self._p("reward_aggregation"),
         )
         # without learned controllers twist_mux's clock: ROS time (use_sim_time honoured)
         self.arbitration = MixerArbitration(
@@ -171,7 +172,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
             # that no timer wakes the executor's thread every 20 ms (see hot_path)
             self.create_timer(0.02, self._poll, clock=self.steady, callback_group=self.hot_path)
         elif learning:
-            self.create_timer(1.0 / self._p("rate_hz"), self._on_timer)
+            self.create_timer(1.0 / self._p("rate_hz"), self._on_timer, clock=self.get_clock())  # /clock drives it
         self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
         if learning:
             self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
@@ -283,6 +284,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         core.command_timeout = float(self._p("command_timeout"))
         core.controller_timeouts = parse_controller_timeouts(self._p("controller_timeouts"))
         core.learning_enabled = bool(self._p("learning_enabled"))
+        core.set_reward_aggregation(self._p("reward_aggregation"))
         if "controllers" in names and string_list(self._p("controllers")) != self.controllers:
             self._change_controllers(string_list(self._p("controllers")))
         if core.learner is None:

@@ -33,6 +33,7 @@ from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
+from improper_ros.core.tick_window import REWARD_AGGREGATIONS, check_aggregation
 from improper_ros.nodes.learner_parameters import (
     COUNT,
     FRACTION,
@@ -111,6 +112,17 @@ def declare_mixer_parameters(node: Node) -> None:
             "tick rate for tick=timer",
             read_only=True,
             floating_point_range=[FloatingPointRange(from_value=0.1, to_value=10000.0)],
+        ),
+    )
+    d(
+        "reward_aggregation",
+        "mean",
+        _descriptor(
+            "tick=timer: a tick's reward from the reward messages received during it (mean, sum or latest); "
+            "a tick with none takes the latest reward of the episode (counted: ticks_without_reward), and before "
+            "the first one its transition is dropped. Lock-step pairs rewards first-in first-out and ignores this. "
+            "Changeable at run time",
+            additional_constraints=f"one of {', '.join(REWARD_AGGREGATIONS)}",
         ),
     )
     d(
@@ -229,6 +241,7 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
         raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
     if merged["tick"] not in TICKS:
         raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
+    check_aggregation(merged["reward_aggregation"])  # ValueError naming reward_aggregation
     make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:

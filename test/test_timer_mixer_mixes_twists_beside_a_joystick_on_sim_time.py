@@ -1,0 +1,255 @@
+"""The mixer as a robot runs it, over DDS: a 20 Hz timer on sim time, TwistStamped controllers at their
+own rates, a reward topic at another, and a joystick in twist_mux's layout at priority 100.
+
+The test process is the robot side: `/clock` (sim time = the wall time it has been running, paused on
+demand, as a paused simulator), a 25 Hz state, three controllers at 23, 31 and 17 Hz whose commands'
+linear.x names them (1, 2, 3), a 13 Hz reward whose value is the sim time it was published at (less SIM_START), and a
+joystick (linear.x 9) on joy_vel. The mixer process runs nac with hold_ticks 2 and use_sim_time.
+
+Checks, in order: every controller is forwarded (mixed); while /clock is paused the mixer forwards
+nothing and does not tick (the timer runs on /clock); a controller that stops is not forwarded later
+than command_timeout after its last command; learning happens, then the joystick's first message is
+forwarded within 2 ticks and nothing of the mixture follows while it lasts, and no transition is
+learned; mixing and learning resume after the joystick's timeout; and the latest learned transition's
+reward, in every /diagnostics report, is a reward published during its own tick's window (or the
+one held from just before it), so rewards at 13 Hz do not slip against 20 Hz ticks.
+
+Measured (3 runs, 2 loaded cores): the joystick's first message forwarded 1.5-2.2 ms after it was
+sent (bound: the issue's 2 ticks, 100 ms); the stopped controller last forwarded 0.04-0.08 s after
+its last command (bound: command_timeout 0.3 s + 0.1 s); 11-12 reports, whose learned reward was
+published at worst 30 ms before its window's start (bound: a reward held from the previous 13 Hz
+period, 77 ms, + 20 ms latency; FIFO pairing would be seconds off) and never after its end; windows
+50.1-52.2 ms of sim time (bound 50 +- 10 ms); 34.5-35.0 % of ticks without a reward message (1 - 13/20
+= 35 %; bound 30-40 %); 18-19 s in all.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("rclpy")
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
+from geometry_msgs.msg import TwistStamped  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
+from waiting import wait_for  # noqa: E402
+
+from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, stop_all  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+RATE_HZ = 20.0
+TICK = 1.0 / RATE_HZ
+CONTROLLERS = {"c1": (23.0, 1.0), "c2": (31.0, 2.0), "c3": (17.0, 3.0)}  # name: (Hz, linear.x)
+REWARD_HZ, STATE_HZ, CLOCK_HZ, JOYSTICK_HZ = 13.0, 25.0, 200.0, 20.0
+JOYSTICK = 9.0
+COMMAND_TIMEOUT, JOYSTICK_TIMEOUT = 0.3, 0.5
+SIM_START = 1000.0  # sim seconds at start: far from the wall clock, so a wall-clock timer would show
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+LATENCY = 0.02  # DDS and the 5 ms /clock step, on two loaded cores
+
+
+class Robot:
+    """/clock, state, controllers, reward and joystick, spun on a background thread."""
+
+    def __init__(self, domain: int) -> None:
+        self.context = rclpy.Context()
+        rclpy.init(context=self.context, domain_id=domain)
+        self.node = rclpy.create_node("robot", context=self.context)
+        self.lock = threading.Lock()
+        self.paused = False
+        self.sim = SIM_START
+        self._last_wall = time.monotonic()
+        self.stopped: set[str] = set()
+        self.last_sent: dict[str, float] = {}
+        self.joystick = False
+        self.joystick_sent: list[float] = []
+        self.commands: list[tuple[float, float]] = []  # (wall receipt, linear.x)
+        self.reports: list[tuple[float, dict[str, str]]] = []
+        n = self.node
+        self.clock_pub = n.create_publisher(Clock, "/clock", 10)
+        self.state_pub = n.create_publisher(Float64MultiArray, "state", 10)
+        self.reward_pub = n.create_publisher(Float64, "reward", RELIABLE)
+        self.joy_pub = n.create_publisher(TwistStamped, "joy_vel", 10)
+        n.create_timer(1.0 / CLOCK_HZ, self._clock)
+        n.create_timer(1.0 / STATE_HZ, lambda: self._running() and self.state_pub.publish(
+            Float64MultiArray(data=[0.1, -0.2])))
+        n.create_timer(1.0 / REWARD_HZ, lambda: self._running() and self.reward_pub.publish(
+            Float64(data=self.sim - SIM_START)))
+        n.create_timer(1.0 / JOYSTICK_HZ, self._joystick)
+        for name, (hz, x) in CONTROLLERS.items():
+            pub = n.create_publisher(TwistStamped, f"controllers/{name}/command", 10)
+            n.create_timer(1.0 / hz, lambda name=name, pub=pub, x=x: self._command(name, pub, x))
+        n.create_subscription(TwistStamped, "command", self._on_command, RELIABLE)
+        n.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(n)
+        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
+        self.thread.start()
+
+    def _running(self) -> bool:
+        return not self.paused
+
+    def _twist(self, x: float) -> TwistStamped:
+        msg = TwistStamped()
+        msg.header.stamp = self._sim_stamp()
+        msg.twist.linear.x = x
+        return msg
+
+    def _sim_stamp(self):
+        msg = Clock()
+        msg.clock.sec = int(self.sim)
+        msg.clock.nanosec = int((self.sim - int(self.sim)) * 1e9)
+        return msg.clock
+
+    def _clock(self) -> None:
+        now = time.monotonic()
+        if not self.paused:
+            self.sim += now - self._last_wall
+        self._last_wall = now
+        self.clock_pub.publish(Clock(clock=self._sim_stamp()))
+
+    def _command(self, name: str, pub, x: float) -> None:
+        if self._running() and name not in self.stopped:
+            pub.publish(self._twist(x))
+            self.last_sent[name] = time.monotonic()
+
+    def _joystick(self) -> None:
+        if self.joystick:
+            self.joy_pub.publish(self._twist(JOYSTICK))
+            with self.lock:
+                self.joystick_sent.append(time.monotonic())
+
+    def _on_command(self, msg: TwistStamped) -> None:
+        with self.lock:
+            self.commands.append((time.monotonic(), msg.twist.linear.x))
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name == "improper_ros: mixer":
+                with self.lock:
+                    self.reports.append((time.monotonic(), {kv.key: kv.value for kv in status.values}))
+
+    def between(self, start: float, end: float = float("inf")) -> list[tuple[float, float]]:
+        with self.lock:
+            return [(t, x) for t, x in self.commands if start <= t <= end]
+
+    def report_after(self, since: float, timeout: float = 5.0) -> dict[str, str]:
+        def first() -> dict[str, str] | None:
+            with self.lock:
+                return next((r for t, r in self.reports if t > since), None)
+
+        return wait_for(first, timeout, "mixer diagnostics")
+
+    def close(self) -> None:
+        self.executor.shutdown()
+        self.thread.join(timeout=5)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.context)
+
+
+def start_mixer(domain: int, logs: Path) -> NodeProcess:
+    parameters = {
+        "use_sim_time": "true",
+        "controllers": f"[{','.join(CONTROLLERS)}]",
+        "command_type": "geometry_msgs/msg/TwistStamped",
+        "use_stamped": "true",
+        "state_type": "std_msgs/msg/Float64MultiArray",
+        "tick": "timer",
+        "rate_hz": str(RATE_HZ),
+        "hold_ticks": "2",
+        "reward_aggregation": "mean",
+        "algorithm": "nac",
+        "command_timeout": str(COMMAND_TIMEOUT),
+        "topics.joystick.topic": "joy_vel",
+        "topics.joystick.timeout": str(JOYSTICK_TIMEOUT),
+        "topics.joystick.priority": "100",
+    }
+    return NodeProcess("mixer_node", parameter_args(parameters), domain, logs / "mixer.log", "mixer")
+
+
+def test_timer_mixer_on_sim_time_mixes_drops_the_stale_and_yields_to_the_joystick(
+    tmp_path: Path, ros_domain_id: int
+) -> None:
+    robot = Robot(ros_domain_id)
+    mixer = start_mixer(ros_domain_id, tmp_path)
+    try:
+        # mixed: every controller forwarded
+        wait_for(lambda: {x for _, x in robot.between(0.0)} >= {1.0, 2.0, 3.0}, 20.0, "all three controllers forwarded")
+
+        # sim time drives the ticks: first they advance, then a paused /clock stops them
+        running = robot.report_after(time.monotonic())
+        later = robot.report_after(time.monotonic())
+        assert int(later["ticks"]) > int(running["ticks"])
+        robot.paused = True
+        paused_at = time.monotonic()
+        first = robot.report_after(paused_at + 0.1)
+        second = robot.report_after(time.monotonic())
+        robot.paused = False
+        assert first["ticks"] == second["ticks"], "the mixer ticked while /clock stood still"
+        assert robot.between(paused_at + 2 * TICK, time.monotonic() - 0.01) == [], "forwarded while paused"
+
+        # a controller that stops is not forwarded after its timeout
+        wait_for(lambda: 3.0 in {x for _, x in robot.between(time.monotonic() - 0.5)}, 10.0, "c3 forwarded again")
+        robot.stopped.add("c3")
+        time.sleep(0.05)  # a timer callback already running may still send one
+        c3_last = robot.last_sent["c3"]
+        time.sleep(1.5)
+        late_c3 = [t - c3_last for t, x in robot.between(c3_last) if x == 3.0]
+        assert not late_c3 or max(late_c3) < COMMAND_TIMEOUT + 0.1, max(late_c3)
+        assert {x for _, x in robot.between(c3_last + COMMAND_TIMEOUT + 0.1)} <= {1.0, 2.0}
+        before = robot.report_after(time.monotonic())
+        assert before["fresh_c3"] == "False" and before["stale_forwarded"] == "0"
+
+        # learning happens ...
+        learning = robot.report_after(time.monotonic())
+        assert int(learning["transitions"]) > int(before["transitions"]) > 0
+        # ... the joystick pre-empts within 2 ticks, and nothing is learned while it wins
+        robot.joystick = True
+        wait_for(lambda: robot.joystick_sent, 2.0, "the first joystick message")
+        first_sent = robot.joystick_sent[0]
+        during = robot.report_after(first_sent + 0.3)
+        held = robot.report_after(time.monotonic())
+        time.sleep(0.5)
+        robot.joystick = False
+        time.sleep(1.0 / JOYSTICK_HZ)
+        last_sent = robot.joystick_sent[-1]
+        first_joy = next(t for t, x in robot.between(first_sent) if x == JOYSTICK)
+        assert first_joy - first_sent < 2 * TICK, first_joy - first_sent
+        mixture = [t for t, x in robot.between(first_sent + 2 * TICK, last_sent + JOYSTICK_TIMEOUT - 0.05)
+                   if x != JOYSTICK]
+        assert mixture == [], "the mixture was forwarded while the joystick won"
+        assert held["mixture"] == "overridden by joystick"
+        assert int(held["transitions"]) == int(during["transitions"]), "learned while the joystick won"
+        assert int(held["overridden_ticks"]) > int(during["overridden_ticks"])
+
+        # mixing and learning resume after the joystick's timeout
+        wait_for(lambda: {x for _, x in robot.between(last_sent + JOYSTICK_TIMEOUT)} >= {1.0, 2.0}, 5.0,
+                 "mixing to resume")
+        after = robot.report_after(time.monotonic() + 0.5)
+        assert int(after["transitions"]) > int(held["transitions"])
+
+        # every report's latest learned transition carries a reward of its own tick (13 Hz against 20 Hz)
+        with robot.lock:
+            reports = [r for _, r in robot.reports if "last_learned_window" in r]
+        samples = []
+        for report in reports:
+            start, end = (float(v) for v in report["last_learned_window"].split(","))
+            samples.append((start, end, SIM_START + float(report["last_learned_reward"])))
+        assert len({s for s, _, _ in samples}) >= 5, samples  # 1 Hz reports; repeats while paused or held
+        for start, end, reward in samples:
+            assert end - start == pytest.approx(TICK, abs=0.01)  # one tick of sim time (5 ms /clock steps)
+            assert start - 1.0 / REWARD_HZ - LATENCY <= reward <= end + LATENCY, (start, end, reward)
+        empty = int(after["ticks_without_reward"]) / int(after["ticks"])
+        assert 0.3 < empty < 0.4, empty  # 1 - 13/20
+        assert after["reward_aggregation"] == "mean" and after["stale_forwarded"] == "0"
+    finally:
+        robot.close()
+        stop_all([mixer])

@@ -40,9 +40,11 @@ class RecordingLearner(FixedMixture):
     def __init__(self) -> None:
         super().__init__([0.5, 0.5], 2)
         self.seen: list[tuple[int, float, int]] = []  # (tick of s, reward, tick of s')
+        self.dones: list[bool] = []
 
     def observe(self, state, controller, reward, next_state, probs_used=None, done=False):
         self.seen.append((int(state[0]), reward, int(next_state[0])))
+        self.dones.append(done)
 
 
 def reward_arrivals(ratio: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
@@ -200,3 +202,36 @@ def test_fifo_pairing_would_slip_at_other_rates(ratio: float) -> None:
             if ratio < 1:
                 slip = max(abs(t.tick - int(t.reward)) for t in transitions)
                 assert slip > 10, slip
+
+
+def test_an_episode_end_closes_its_tick_and_its_reward_is_not_held_into_the_next() -> None:
+    """done_t is any done in the window; the next episode's first tick without a reward is not learned."""
+    learner = RecordingLearner()
+    core = MixerCore(["a", "b"], learner, command_timeout=1e9, lockstep=False, episodic=True)
+    core.on_command("a", 1.0, 0.0)
+    core.on_command("b", 2.0, 0.0)
+    windows = [[(-1.0, False)], [(-2.0, False), (-50.0, True), (0.0, False)], [], [(-3.0, False)]]
+    for tick, messages in enumerate(windows):
+        core.on_timer(np.array([float(tick)]), tick * TICK)
+        for reward, done in messages:
+            core.on_reward(reward)
+            core.on_done(done)
+    core.on_timer(np.array([4.0]), 4 * TICK)
+    assert [(t, r) for t, r, _ in learner.seen] == [(0, -1.0), (1, pytest.approx(-52.0 / 3)), (3, -3.0)]
+    assert learner.dones == [False, True, False]
+    assert core.assembler.dropped == 1 and core.assembler.ticks_without_reward == 1
+
+
+def test_aggregation_changes_live_and_unknown_names_are_refused() -> None:
+    learner = RecordingLearner()
+    core = MixerCore(["a", "b"], learner, command_timeout=1e9, lockstep=False)
+    core.on_command("a", 1.0, 0.0)
+    core.on_timer(np.array([0.0]), 0.0)
+    core.on_reward(-1.0)
+    core.on_reward(-3.0)
+    core.set_reward_aggregation("sum")
+    core.on_timer(np.array([1.0]), TICK)
+    assert learner.seen == [(0, -4.0, 1)]
+    with pytest.raises(ValueError, match="reward_aggregation 'median' is not one of mean, sum, latest"):
+        core.set_reward_aggregation("median")
+    assert core.assembler.aggregation == "sum"

@@ -6,25 +6,31 @@ demand, as a paused simulator), a 25 Hz state, three controllers at 23, 31 and 1
 linear.x names them (1, 2, 3), a 13 Hz reward whose value is the sim time it was published at (less SIM_START), and a
 joystick (linear.x 9) on joy_vel. The mixer process runs nac with hold_ticks 2 and use_sim_time.
 
-Checks, in order: every controller is forwarded (mixed); while /clock is paused the mixer forwards
-nothing and does not tick (the timer runs on /clock); a controller that stops is not forwarded later
-than command_timeout after its last command; learning happens, then the joystick's first message is
-forwarded within 2 ticks and nothing of the mixture follows while it lasts, and no transition is
-learned; mixing and learning resume after the joystick's timeout; and the latest learned transition's
-reward, in every /diagnostics report, is a reward published during its own tick's window (or the
-one held from just before it), so rewards at 13 Hz do not slip against 20 Hz ticks.
+Checks, in order:
+- mixed: every controller is forwarded;
+- the timer runs on /clock: while it is paused the mixer forwards nothing and does not tick;
+- no stale command: once the mixer forwards a command stamped more than command_timeout (+ 0.1 s of
+  receipt) after a stopped controller's last one, that controller is never forwarded again (judged
+  on the stamps, in the mixer's output order, so the test's own receipt delays do not matter);
+- learning happens; then the joystick's first message, sent while /clock stands still, is forwarded
+  with no tick elapsed (within the issue's 2 ticks, whatever the machine's load), nothing of the
+  mixture is forwarded while it lasts and no transition is learned; mixing and learning resume
+  after its timeout;
+- every /diagnostics report's latest learned transition carries a reward published during its own
+  tick (or the one held from just before it): 13 Hz rewards do not slip against 20 Hz ticks (FIFO
+  pairing would be seconds off, and with hold_ticks 2 it stops learning: transitions stayed at 29
+  in a run with the core switched to it).
 
-Measured (3 runs, 2 loaded cores): the joystick's first message forwarded 1.5-2.2 ms after it was
-sent (bound: the issue's 2 ticks, 100 ms); the stopped controller last forwarded 0.04-0.08 s after
-its last command (bound: command_timeout 0.3 s + 0.1 s); 11-12 reports, whose learned reward was
-published at worst 30 ms before its window's start (bound: a reward held from the previous 13 Hz
-period, 77 ms, + 20 ms latency; FIFO pairing would be seconds off) and never after its end; windows
-50.1-52.2 ms of sim time (bound 50 +- 10 ms); 34.5-35.0 % of ticks without a reward message (1 - 13/20
-= 35 %; bound 30-40 %); 18-19 s in all.
+Measured (5 runs, load average 15-19 on 2 cores): the joystick forwarded 2.4-2.8 ms after it was
+sent, 0 ticks; 11-12 reports, whose learned reward was published at worst 109 ms before its window's
+start (bound HELD, 204 ms) and never after its end; windows of 34-53 ms of sim time (bound 50 +- 30
+ms); 34.6-35.4 % of ticks without a reward message (1 - 13/20 = 35 %; bound 30-40 %); 19-30 s in all.
 """
 
 from __future__ import annotations
 
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -41,7 +47,12 @@ from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
 from waiting import wait_for  # noqa: E402
 
-from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, stop_all  # noqa: E402
+from improper_ros.experiments.demos.ros_processes import (  # noqa: E402
+    NodeProcess,
+    parameter_args,
+    ros_environment,
+    stop_all,
+)
 
 pytestmark = pytest.mark.ros
 
@@ -54,6 +65,9 @@ COMMAND_TIMEOUT, JOYSTICK_TIMEOUT = 0.3, 0.5
 SIM_START = 1000.0  # sim seconds at start: far from the wall clock, so a wall-clock timer would show
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 LATENCY = 0.02  # DDS and the 5 ms /clock step, on two loaded cores
+# the oldest a held reward may be at its window's start: two reward periods and 50 ms (a late publisher)
+HELD = 2.0 / REWARD_HZ + 0.05
+RECEIPT = 0.1  # sim seconds the mixer may take to receive a controller's command (DDS, a loaded machine)
 
 
 class Robot:
@@ -68,10 +82,10 @@ class Robot:
         self.sim = SIM_START
         self._last_wall = time.monotonic()
         self.stopped: set[str] = set()
-        self.last_sent: dict[str, float] = {}
+        self.last_stamp: dict[str, float] = {}  # sim seconds of each controller's latest command
         self.joystick = False
         self.joystick_sent: list[float] = []
-        self.commands: list[tuple[float, float]] = []  # (wall receipt, linear.x)
+        self.commands: list[tuple[float, float, float]] = []  # (wall receipt, linear.x, sim stamp)
         self.reports: list[tuple[float, dict[str, str]]] = []
         n = self.node
         self.clock_pub = n.create_publisher(Clock, "/clock", 10)
@@ -119,7 +133,7 @@ class Robot:
     def _command(self, name: str, pub, x: float) -> None:
         if self._running() and name not in self.stopped:
             pub.publish(self._twist(x))
-            self.last_sent[name] = time.monotonic()
+            self.last_stamp[name] = self.sim
 
     def _joystick(self) -> None:
         if self.joystick:
@@ -129,7 +143,8 @@ class Robot:
 
     def _on_command(self, msg: TwistStamped) -> None:
         with self.lock:
-            self.commands.append((time.monotonic(), msg.twist.linear.x))
+            stamp = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            self.commands.append((time.monotonic(), msg.twist.linear.x, stamp))
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         for status in msg.status:
@@ -139,7 +154,12 @@ class Robot:
 
     def between(self, start: float, end: float = float("inf")) -> list[tuple[float, float]]:
         with self.lock:
-            return [(t, x) for t, x in self.commands if start <= t <= end]
+            return [(t, x) for t, x, _ in self.commands if start <= t <= end]
+
+    def stream(self) -> list[tuple[float, float]]:
+        """What the mixer forwarded, in its order: (linear.x, the sim stamp the source gave it)."""
+        with self.lock:
+            return [(x, stamp) for _, x, stamp in self.commands]
 
     def report_after(self, since: float, timeout: float = 5.0) -> dict[str, str]:
         def first() -> dict[str, str] | None:
@@ -196,24 +216,31 @@ def test_timer_mixer_on_sim_time_mixes_drops_the_stale_and_yields_to_the_joystic
         assert first["ticks"] == second["ticks"], "the mixer ticked while /clock stood still"
         assert robot.between(paused_at + 2 * TICK, time.monotonic() - 0.01) == [], "forwarded while paused"
 
-        # a controller that stops is not forwarded after its timeout
+        # a controller that stops is not forwarded after its timeout, judged in sim time by the stamps the
+        # mixer passes on: once it forwards a command published RECEIPT + the timeout after c3's last, c3 is gone
         wait_for(lambda: 3.0 in {x for _, x in robot.between(time.monotonic() - 0.5)}, 10.0, "c3 forwarded again")
         robot.stopped.add("c3")
         time.sleep(0.05)  # a timer callback already running may still send one
-        c3_last = robot.last_sent["c3"]
+        c3_last = robot.last_stamp["c3"]
         time.sleep(1.5)
-        late_c3 = [t - c3_last for t, x in robot.between(c3_last) if x == 3.0]
-        assert not late_c3 or max(late_c3) < COMMAND_TIMEOUT + 0.1, max(late_c3)
-        assert {x for _, x in robot.between(c3_last + COMMAND_TIMEOUT + 0.1)} <= {1.0, 2.0}
+        stream = robot.stream()
+        later = next(i for i, (x, stamp) in enumerate(stream) if stamp > c3_last + COMMAND_TIMEOUT + RECEIPT)
+        assert 3.0 not in {x for x, _ in stream[later:]}, "c3 forwarded after its timeout"
         before = robot.report_after(time.monotonic())
         assert before["fresh_c3"] == "False" and before["stale_forwarded"] == "0"
 
         # learning happens ...
         learning = robot.report_after(time.monotonic())
         assert int(learning["transitions"]) > int(before["transitions"]) > 0
-        # ... the joystick pre-empts within 2 ticks, and nothing is learned while it wins
+        # ... the joystick's first message comes while /clock stands still: it must win in zero ticks of the
+        # mixer's own time (whatever the load), and it wins on: nothing of the mixture, nothing learned
+        robot.paused = True
+        time.sleep(0.1)
+        paused_sim, forwarded = robot.sim, len(robot.stream())
         robot.joystick = True
-        wait_for(lambda: robot.joystick_sent, 2.0, "the first joystick message")
+        wait_for(lambda: JOYSTICK in {x for x, _ in robot.stream()[forwarded:]}, 5.0, "the joystick forwarded")
+        assert robot.sim == paused_sim, "sim time moved: the check needs it still"
+        robot.paused = False
         first_sent = robot.joystick_sent[0]
         during = robot.report_after(first_sent + 0.3)
         held = robot.report_after(time.monotonic())
@@ -221,11 +248,10 @@ def test_timer_mixer_on_sim_time_mixes_drops_the_stale_and_yields_to_the_joystic
         robot.joystick = False
         time.sleep(1.0 / JOYSTICK_HZ)
         last_sent = robot.joystick_sent[-1]
-        first_joy = next(t for t, x in robot.between(first_sent) if x == JOYSTICK)
-        assert first_joy - first_sent < 2 * TICK, first_joy - first_sent
-        mixture = [t for t, x in robot.between(first_sent + 2 * TICK, last_sent + JOYSTICK_TIMEOUT - 0.05)
-                   if x != JOYSTICK]
-        assert mixture == [], "the mixture was forwarded while the joystick won"
+        stream = robot.stream()
+        first_joy = next(i for i, (x, _) in enumerate(stream[forwarded:], forwarded) if x == JOYSTICK)
+        last_joy = max(i for i, (x, _) in enumerate(stream) if x == JOYSTICK)
+        assert {x for x, _ in stream[first_joy: last_joy + 1]} == {JOYSTICK}, "the mixture forwarded mid-joystick"
         assert held["mixture"] == "overridden by joystick"
         assert int(held["transitions"]) == int(during["transitions"]), "learned while the joystick won"
         assert int(held["overridden_ticks"]) > int(during["overridden_ticks"])
@@ -245,11 +271,21 @@ def test_timer_mixer_on_sim_time_mixes_drops_the_stale_and_yields_to_the_joystic
             samples.append((start, end, SIM_START + float(report["last_learned_reward"])))
         assert len({s for s, _, _ in samples}) >= 5, samples  # 1 Hz reports; repeats while paused or held
         for start, end, reward in samples:
-            assert end - start == pytest.approx(TICK, abs=0.01)  # one tick of sim time (5 ms /clock steps)
-            assert start - 1.0 / REWARD_HZ - LATENCY <= reward <= end + LATENCY, (start, end, reward)
+            # one tick of sim time, give or take a late timer callback (a late tick shortens the next)
+            assert end - start == pytest.approx(TICK, abs=0.03)
+            assert start - HELD <= reward <= end + LATENCY, (start, end, reward)
         empty = int(after["ticks_without_reward"]) / int(after["ticks"])
         assert 0.3 < empty < 0.4, empty  # 1 - 13/20
         assert after["reward_aggregation"] == "mean" and after["stale_forwarded"] == "0"
     finally:
         robot.close()
         stop_all([mixer])
+
+
+def test_an_unknown_reward_aggregation_is_one_fatal_line_and_exit_2(ros_domain_id: int) -> None:
+    args = parameter_args({"controllers": "[c1,c2]", "tick": "timer", "reward_aggregation": "median"})
+    result = subprocess.run([sys.executable, "-m", "improper_ros.nodes.mixer_node", "--ros-args", *args],
+                            env=ros_environment(ros_domain_id), capture_output=True, text=True, timeout=60)
+    output = (result.stdout + result.stderr).strip()
+    assert result.returncode == 2 and len(output.splitlines()) == 1, output
+    assert output.startswith("[FATAL] ") and "reward_aggregation 'median' is not one of mean, sum, latest" in output

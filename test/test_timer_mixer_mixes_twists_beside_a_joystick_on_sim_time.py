@@ -18,8 +18,9 @@ Checks, in order:
   after its timeout;
 - every /diagnostics report's latest learned transition carries a reward published during its own
   tick (or the one held from just before it): 13 Hz rewards do not slip against 20 Hz ticks (FIFO
-  pairing would be seconds off, and with hold_ticks 2 it stops learning: transitions stayed at 29
-  in a run with the core switched to it).
+  pairing would be seconds off). With the core switched to FIFO pairing this test failed in each of
+  3 runs (hold_ticks 2 and 1), at the learning check already: transitions 29 -> 29, 31 -> 31 and
+  63 -> 63 between two reports.
 
 Measured (5 runs, load average 15-19 on 2 cores): the joystick forwarded 2.4-2.8 ms after it was
 sent, 0 ticks; 11-12 reports, whose learned reward was published at worst 109 ms before its window's

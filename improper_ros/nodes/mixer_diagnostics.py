@@ -10,7 +10,8 @@ the mixture is forwarding, or who holds it off ("overridden by teleop",
 Timer mode adds how rewards meet ticks (core/tick_window.py):
 `reward_aggregation`, `ticks_without_reward` (ticks that took the held
 reward, or had none) and the latest tick handed to learning, as its window on
-the node's clock and its reward (`last_learned_window`, `last_learned_reward`).
+the node's clock and its reward (`last_learned_window`, `last_learned_reward`; the tick's own
+reward, before a dwell's decision sums it).
 
 Freshness shown next to the ages it is judged by. In timer mode a controller
 is fresh while its age is within its timeout. In lock-step the mixer's own

@@ -60,7 +60,7 @@ class _OpenTick:
 class TickWindowAssembler:
     """Builds (s_t, m_t, r_t, s_{t+1}) from timer ticks and the rewards received between them."""
 
-    # same interface as pairing.TransitionAssembler, which MixerCore uses in lock-step
+    # MixerCore's bound on per-tick bookkeeping, as pairing.TransitionAssembler's (one tick is open here)
     max_pending = 64
 
     def __init__(self, aggregation: str = "mean", uses_done: bool = False) -> None:
@@ -100,10 +100,6 @@ class TickWindowAssembler:
         """Something the mixture did not sample was forwarded during the open tick: not learned from."""
         if self._open is not None:
             self._open.controller, self._open.probs_used = _UNLEARNED, None
-
-    def on_unlearned_step(self) -> None:
-        """Timer mode has no per-command steps: the same as on_unlearned_forward."""
-        self.on_unlearned_forward()
 
     def on_reward(self, reward: float) -> list[Transition]:
         """A reward, for the open tick's window; transitions complete only when the next tick opens."""

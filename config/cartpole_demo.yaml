@@ -58,7 +58,8 @@
     tick: state
     algorithm: spge        # SPGEConfig.fast() (variant: paper for the paper's settings)
     theta_init: [2.1972245773362196, 0.0]   # log 9: pi(K1) = 0.9, as in the table
-    done_topic: done       # the sim's episode-end flags close SPGE's rollouts
+    done_topic: done       # the sim's episode-end flags: a fall closes SPGE's rollout
+    truncated_topic: truncated   # which endings were the step limit's cut (not a termination)
     command_timeout: 0.5
     seed: 0
     checkpoint_period: 1000

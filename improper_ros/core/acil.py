@@ -30,8 +30,9 @@ Where the paper is silent, ACILConfig names the choice; each default is the pape
 - output_iterate: "uniform" (theta_T_hat, a uniformly drawn iterate, by reservoir sampling with
   the learner's own seeded generator) or "last" (theta_T).
 
-Episodes: a transition with done = True bootstraps nothing (1 - done multiplies gamma); the
-paper's queue tasks are continuing (done is never set), so this changes nothing there.
+Episodes: a transition that terminated (done and not truncated) bootstraps nothing (1 - terminated
+multiplies gamma); a truncated one (a time limit's cut) keeps gamma V_w(s'). The paper's queue
+tasks are continuing (done is never set), so this changes nothing there.
 Divergence guards: a critic step that leaves the floats resets w to zero (counted in stats), an
 actor step that would make theta non-finite is skipped; in the finite regime neither acts.
 
@@ -108,7 +109,7 @@ class ACILState:
     w: list[float]
     phase: str = "critic"  # of the cycle in progress: "critic" or "actor"
     critic_iteration: int = 0  # k of Alg. 3
-    rows: list[list[Any]] = field(default_factory=list)  # the batch in progress: s, m, r, s', p, done
+    rows: list[list[Any]] = field(default_factory=list)  # the batch in progress: s, m, r, s', p, terminated
     steps: int = 0
     actor_updates: int = 0  # t of Alg. 2
     critic_resets: int = 0
@@ -184,8 +185,10 @@ class ACIL:
         next_state: np.ndarray,
         probs_used: np.ndarray | None = None,
         done: bool = False,
+        truncated: bool = False,
     ) -> None:
-        self._rows.append((state, controller, reward, next_state, probs_used, done))
+        # a row's last field is "terminated": only a terminal s' has no value to bootstrap from
+        self._rows.append((state, controller, reward, next_state, probs_used, done and not truncated))
         self.steps += 1
         critic = self.phase == "critic"
         if len(self._rows) < (self.config.critic_batch if critic else self.config.actor_batch):

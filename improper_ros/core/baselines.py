@@ -45,7 +45,8 @@ class FixedMixture(WithoutCritic):
     def output_probabilities(self) -> np.ndarray:
         return self._probs
 
-    def observe(self, state, controller, reward, next_state, probs_used=None, done=False) -> None:
+    def observe(self, state, controller, reward, next_state, probs_used=None, done=False,
+                truncated=False) -> None:
         self.steps += 1
 
     def resize(self, theta: Any) -> None:
@@ -106,7 +107,8 @@ class Exp3(WithoutCritic):
     def stats(self) -> dict[str, float]:
         return {"steps": float(self.steps)}
 
-    def observe(self, state, controller, reward, next_state, probs_used=None, done=False) -> None:
+    def observe(self, state, controller, reward, next_state, probs_used=None, done=False,
+                truncated=False) -> None:
         probs = self.probabilities() if probs_used is None else np.asarray(probs_used)
         self._low, self._high = min(self._low, reward), max(self._high, reward)
         span = self._high - self._low

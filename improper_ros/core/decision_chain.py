@@ -71,7 +71,8 @@ class DecisionChain:
         if partial.ticks < self.hold_ticks and not transition.done:
             return []
         self._partial = None
-        return [replace(partial.first, reward=partial.reward, next_state=transition.next_state, done=transition.done)]
+        return [replace(partial.first, reward=partial.reward, next_state=transition.next_state, done=transition.done,
+                        truncated=transition.truncated)]
 
     def reset(self) -> None:
         if self._partial is not None:

@@ -52,13 +52,17 @@ class Learner(Protocol):
         next_state: np.ndarray,
         probs_used: np.ndarray | None = None,
         done: bool = False,
+        truncated: bool = False,
     ) -> None:
         """One transition (s_t, m_t, r_t, s_{t+1}).
 
         probs_used are the probabilities m_t was actually drawn from (the
         renormalised ones when some controllers were stale); None means
         probabilities(). done marks the end of an episode: next_state is the
-        last state of it, and the next transition starts afresh.
+        last state of it, and the next transition starts afresh. truncated says
+        the episode was cut (a time limit), not ended in a terminal state:
+        next_state still has a value, so a learner bootstraps through it
+        (truncated implies done). The episode terminated when done and not truncated.
         """
 
     def resize(self, theta: Sequence[float]) -> None:

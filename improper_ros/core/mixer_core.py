@@ -47,6 +47,7 @@ import numpy as np
 
 from improper_ros.core.arbitration import Hold
 from improper_ros.core.decision_chain import DecisionChain
+from improper_ros.core.episode_ends import EpisodeEndPairing
 from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import restricted_probabilities, sample
 from improper_ros.core.pairing import CommandBuffer, TransitionAssembler
@@ -114,6 +115,7 @@ class MixerCore:
         state_dim: int = 0,
         lockstep: bool = True,
         episodic: bool = False,
+        truncation: bool = False,
         controller_timeouts: Mapping[str, float] | None = None,
         gate: Callable[[float], Hold | None] | None = None,
         hold_ticks: int = 1,
@@ -129,6 +131,8 @@ class MixerCore:
         self.learning_enabled = learning_enabled
         self.buffers = [CommandBuffer() for _ in controllers]
         self.assembler = TransitionAssembler(uses_done=episodic)
+        # truncation: the simulator also says which episode endings were cuts (on_truncated)
+        self.episode_ends = EpisodeEndPairing() if truncation else None
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
@@ -241,7 +245,18 @@ class MixerCore:
 
     def on_done(self, done: bool) -> int:
         """An episode-end flag (episodic simulators); returns how many transitions it completed."""
+        if self.episode_ends is not None:
+            return self._learn_ends(self.episode_ends.on_done(done))
         return self._learn(self.assembler.on_done(done))
+
+    def on_truncated(self, truncated: bool) -> int:
+        """A step's flag saying its episode ending was a cut (with `truncation`); as on_done."""
+        if self.episode_ends is None:
+            return 0
+        return self._learn_ends(self.episode_ends.on_truncated(truncated))
+
+    def _learn_ends(self, ends: list[tuple[bool, bool]]) -> int:
+        return sum(self._learn(self.assembler.on_done(done, truncated)) for done, truncated in ends)
 
     def on_state(self, state: np.ndarray, now: float, stamp: object = None) -> Decision | None:
         """Lock-step tick: a new state arrived; sample a controller for it.
@@ -435,7 +450,11 @@ class MixerCore:
                 for decision in self.chain.push(t, *self._decision_of_tick.pop(t.tick, (-1, -1)))
             ]
         for t in transitions:
-            self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done)
+            if t.truncated:
+                self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done,
+                                     truncated=True)
+            else:  # a learner written before `truncated` keeps working wherever nothing is cut
+                self.learner.observe(t.state, t.controller, t.reward, t.next_state, t.probs_used, done=t.done)
         self.counters.transitions += len(transitions)
         return len(transitions)
 

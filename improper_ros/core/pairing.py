@@ -46,6 +46,7 @@ class Transition:
     next_state: np.ndarray
     tick: int  # tick of `state`
     done: bool = False  # the episode ended with this step: next_state starts a new one
+    truncated: bool = False  # ...by a cut (a time limit), not in a terminal state
 
 
 @dataclass
@@ -67,7 +68,7 @@ class TransitionAssembler:
         self.max_pending = max_pending
         # episodic simulators also publish one `done` flag per step, paired like rewards
         self.uses_done = uses_done
-        self._dones: deque[bool] = deque()
+        self._dones: deque[tuple[bool, bool]] = deque()  # (done, truncated)
         self._pending: deque[_Pending] = deque()
         self._rewards: deque[float] = deque()
         self._last: tuple[np.ndarray, int | None, np.ndarray | None, int] | None = None
@@ -130,14 +131,14 @@ class TransitionAssembler:
             self.dropped += 1
         return self._match()
 
-    def on_done(self, done: bool) -> list[Transition]:
-        """The episode-end flag of a step, paired first-in first-out like rewards."""
+    def on_done(self, done: bool, truncated: bool = False) -> list[Transition]:
+        """The episode-end flags of a step, paired first-in first-out like rewards."""
         if not self.uses_done or self._awaiting_done == 0:
             if self.uses_done:
                 self.dropped += 1
             return []
         self._awaiting_done -= 1
-        self._dones.append(bool(done))
+        self._dones.append((bool(done), bool(truncated)))
         return self._match()
 
     def reset(self) -> None:
@@ -154,12 +155,12 @@ class TransitionAssembler:
         complete = []
         while self._pending and self._rewards and (self._dones or not self.uses_done):
             p = self._pending.popleft()
-            ended = self._dones.popleft() if self.uses_done else False
+            ended, cut = self._dones.popleft() if self.uses_done else (False, False)
             reward = self._rewards.popleft()
             if p.controller == _UNLEARNED:
                 self.discarded += 1
                 continue
-            complete.append(Transition(p.state, p.controller, p.probs_used, reward, p.next_state, p.tick, ended))
+            complete.append(Transition(p.state, p.controller, p.probs_used, reward, p.next_state, p.tick, ended, cut))
         return complete
 
 

@@ -16,11 +16,15 @@ gradient_norm (the paper's 10 / ||GradValue|| for the cartpole).
 
 Here the loop is an online state machine fed one transition at a time:
 probabilities() is pi_alpha of the current run, a rollout ends when observe()
-gets done=True or after lt + 1 rewards, and the update happens after
+gets a termination (done and not truncated: the return after it is 0) or after
+lt + 1 rewards, and the update happens after
 #runs x #rollouts rollouts. GradEst draws every rollout from s_0 ~ mu, so
 restart_probability() is 1 for the last step of a rollout: a driver that can
 reset its simulator does so after that step; a continuing caller (the ROS
 graph) ignores it and the next rollout starts where the last one stopped.
+A truncation (an episode cut by a time limit) does not end the rollout: the
+state it left still has a value, so the return goes on counting up to lt + 1
+rewards from the state the driver continues from.
 
 `antithetic=True` (off in the paper) pairs every direction u with -u and uses
 (mr(+u) - mr(-u)) u M / (2 alpha): still unbiased for a quadratic, with the
@@ -205,13 +209,14 @@ class SPGE(WithoutCritic):
         next_state: np.ndarray,
         probs_used: np.ndarray | None = None,
         done: bool = False,
+        truncated: bool = False,
     ) -> None:
-        """Add gamma^j r_j to the rollout's return; close the rollout on done or at lt."""
+        """Add gamma^j r_j to the rollout's return; close the rollout on a termination or at lt."""
         s = self.state
         s.steps += 1
         s.rollout_return += self.config.discount ** s.rollout_steps * float(reward)
         s.rollout_steps += 1
-        if done or s.rollout_steps > self.config.rollout_length:
+        if (done and not truncated) or s.rollout_steps > self.config.rollout_length:
             self._close_rollout()
 
     def _close_rollout(self) -> None:

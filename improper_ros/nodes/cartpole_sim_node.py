@@ -2,8 +2,10 @@
 
 One physics step (dt) per `command` (std_msgs/Float64, newtons along +x)
 received. For every step it publishes, in this order: `/clock` advanced by dt,
-`reward` (std_msgs/Float64, r_t of the step), `done` (std_msgs/Bool, true when
-the step ended the episode by a fall or the step limit) and `state`
+`reward` (std_msgs/Float64, r_t of the step), `truncated` (std_msgs/Bool, true
+when the step limit cut the episode: a time limit, not a terminal state), `done`
+(std_msgs/Bool, true when the step ended the episode by a fall or the step
+limit, as before; a fall is a termination: done and not truncated) and `state`
 (sensor_msgs/JointState, names ['x', 'theta'], positions, velocities, and the
 applied force as effort of 'x'). After a done step the episode is reset and
 `state` carries s_0 of the next episode. `~/reset` (std_srvs/Trigger) starts a
@@ -151,6 +153,7 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE)
         self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
         self.done_pub = self.create_publisher(Bool, "done", RELIABLE)
+        self.truncated_pub = self.create_publisher(Bool, "truncated", RELIABLE)
         self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
         # command -> step -> state is every step's critical path: node_main's lean loop serves it, and the
         # kick timer that re-sends states; ~/reset and the final state go through the executor
@@ -163,7 +166,7 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.last_publish = time.monotonic()
         # re-filled for every step instead of rebuilt
         self.state_msg = JointState(name=["x", "theta"])
-        self.clock_msg, self.reward_msg, self.done_msg = Clock(), Float64(), Bool()
+        self.clock_msg, self.reward_msg, self.done_msg, self.truncated_msg = Clock(), Float64(), Bool(), Bool()
         # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
         self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, callback_group=hot_path, clock=self.steady)
@@ -236,6 +239,8 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.clock_pub.publish(self.clock_msg)
         self.reward_msg.data = float(reward)
         self.reward_pub.publish(self.reward_msg)
+        self.truncated_msg.data = bool(truncated)
+        self.truncated_pub.publish(self.truncated_msg)
         self.done_msg.data = bool(done)
         self.done_pub.publish(self.done_msg)
         if self.stop_after and self.total_steps >= self.stop_after:

@@ -118,6 +118,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
             now=self._now(),
             lockstep=self.lockstep,
             episodic=bool(self._p("done_topic")),
+            truncation=bool(self._p("done_topic") and self._p("truncated_topic")),
             controller_timeouts=parse_controller_timeouts(self._p("controller_timeouts")),
             hold_ticks=int(self._p("hold_ticks")),
             discount=float(self._p("discount")),
@@ -160,6 +161,9 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if learning and self._p("done_topic"):
             self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS,
                                      callback_group=self.hot_path)
+            if self._p("truncated_topic"):
+                self.create_subscription(Bool, self._p("truncated_topic"), self._on_truncated, REWARD_QOS,
+                                         callback_group=self.hot_path)
         self.create_service(Trigger, "~/save", self._on_save)
         self.create_service(Trigger, "~/reset", self._on_reset)
         self.add_on_set_parameters_callback(self._validate_parameters)
@@ -403,6 +407,9 @@ class MixerNode(CheckedParameters, LifecycleNode):
 
     def _on_done(self, msg: Bool) -> None:
         self.core.on_done(bool(msg.data))
+
+    def _on_truncated(self, msg: Bool) -> None:
+        self.core.on_truncated(bool(msg.data))
 
     def _poll(self) -> None:
         self._publish(self.core.poll(self._now()))

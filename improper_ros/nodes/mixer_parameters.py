@@ -148,6 +148,12 @@ def declare_mixer_parameters(node: Node) -> None:
         "",
         _descriptor("std_msgs/Bool episode-end flag per step (episodic simulators); empty = none", read_only=True),
     )
+    d(
+        "truncated_topic",
+        "",
+        _descriptor("std_msgs/Bool per step: the episode ending was a cut (a time limit), bootstrapped through; "
+                    "needs done_topic; empty = every ending is a termination", read_only=True),
+    )
 
 
 def unset(values: Sequence[Any] | None) -> bool:

@@ -13,7 +13,8 @@ their learner and these options:
   after the step and the learner sees the reset state as s' (ACIL's P_bar, SPGE's s_0 ~ mu per
   rollout). Without it (the ROS twin, a continuing system) restarts are ignored.
 - Episodic environments reset when an episode ends (done = terminated or truncated); the learner
-  is told done.
+  is told both done and truncated, and sees the state the episode ended in as s' (a truncated
+  episode's last state still has a value to bootstrap from).
 - on_episode(env, uniforms) runs after every reset, before the episode's first step (the paper
   runner's common random numbers rewind the arrivals and the stream there).
 
@@ -148,7 +149,10 @@ def run_rollout(
         if restart:
             next_state = env.reset()  # s' ~ rho
             restarted += 1
-        observe(state, m, reward, next_state, probs, done)
+        if truncated:
+            observe(state, m, reward, next_state, probs, done, truncated=True)
+        else:  # a learner written before `truncated` keeps working wherever nothing is cut
+            observe(state, m, reward, next_state, probs, done)
         costs.append(-reward)
         selected.append(m)
         if thetas is not None:

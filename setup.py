@@ -29,7 +29,10 @@ setup(
         (f"share/{PACKAGE}/urdf", glob("urdf/*.urdf")),
         (f"lib/{PACKAGE}", [f"scripts/{exe}" for exe in EXECUTABLES]),
     ],
-    install_requires=["setuptools"],
+    # the Python API (improper_ros, core, envs) needs numpy and scipy only; the rest serves the CLI,
+    # the simulators, the bags and the plots. The ROS 2 wheels the nodes need are in requirements.txt.
+    install_requires=["numpy", "scipy", "matplotlib", "pybullet", "pyyaml", "tqdm", "rosbags", "mcap", "setuptools"],
+    extras_require={"gym": ["gymnasium>=1.0"], "bench": ["gymnasium>=1.0", "stable-baselines3", "torch"]},
     zip_safe=True,
     maintainer="improper_ros developers",
     maintainer_email="dev@improper-ros.invalid",

@@ -51,7 +51,7 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.acil_addons import Addon
-from improper_ros.core.features import FEATURE_KINDS, feature_dim, make_features
+from improper_ros.core.features import FEATURE_KINDS, FeatureMap, feature_dim, make_features
 from improper_ros.core.mixture import softmax
 from improper_ros.core.rows import decode_rows, encode_rows
 
@@ -76,12 +76,17 @@ class ACILConfig:
     critic_batch: int = 30  # H
     critic_iterations: int = 20  # T_c
     features: str = "buffer_scaled"  # phi
-    feature_scale: float = 1000.0  # the queue buffer, which "is used to normalize ||phi(s)||"
+    # the queue buffer, which "is used to normalize ||phi(s)||"; or one scale per state dimension
+    feature_scale: float | list[float] = 1000.0
     theta_init: list[float] | None = None  # None: theta_0 = (1, ..., 1)
     critic_init: str = "zero"
     restart: str = "rho"
     output_iterate: str = "uniform"
     seed: int = 0  # of the output iterate's draw
+
+    def __post_init__(self) -> None:
+        if np.ndim(self.feature_scale):  # one scale per state dimension: a plain list, compared and saved as such
+            self.feature_scale = [float(v) for v in np.ravel(self.feature_scale)]
 
     def validate(self) -> None:
         """Raise ValueError naming the first bad field."""
@@ -91,9 +96,9 @@ class ACILConfig:
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
         for name in ("actor_step_size", "critic_step_size", "fisher_regularization", "feature_scale"):
-            value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"{name} must be a positive finite number, got {value!r}")
+            value = np.asarray(getattr(self, name), dtype=float)
+            if not (value.size and np.all(np.isfinite(value)) and np.all(value > 0)):
+                raise ValueError(f"{name} must be a positive finite number, got {getattr(self, name)!r}")
         if not 0.0 <= self.discount < 1.0:
             raise ValueError(f"discount must be in [0, 1), got {self.discount!r}")
         for name in ("actor_batch", "critic_batch", "critic_iterations"):
@@ -124,19 +129,22 @@ class ACIL:
     """Online ACIL over num_controllers controllers (implements core.learner.Learner)."""
 
     def __init__(self, config: ACILConfig, num_controllers: int, state_dim: int,
-                 addons: Sequence[Addon] = ()) -> None:
+                 addons: Sequence[Addon] = (), phi: FeatureMap | None = None) -> None:
+        """phi: the critic's features, a map from a batch of states (rows) to their features (rows),
+        in place of config.features."""
         config.validate()
         self.config = config
         self._pending: ACILConfig | None = None
         self.addons = list(addons)
         self.state_dim = state_dim
-        self._phi = make_features(config.features, state_dim, config.feature_scale)
+        self._custom_phi = phi is not None
+        self._phi = phi if phi is not None else make_features(config.features, state_dim, config.feature_scale)
         theta = np.ones(num_controllers) if config.theta_init is None else np.asarray(config.theta_init, float)
         if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
             raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {config.theta_init!r}")
         self._theta = theta.copy()
         self._probs = softmax(self._theta)
-        self.w = np.zeros(feature_dim(config.features, state_dim))
+        self.w = np.zeros(feature_dim(config.features, state_dim) if phi is None else _phi_dim(phi, state_dim))
         self.phase = "critic"
         self.critic_iteration = 0
         self._rows: list[tuple] = []
@@ -299,7 +307,8 @@ class ACIL:
     def fingerprint(self) -> dict[str, Any]:
         """What a checkpoint must match to be this learner's: the algorithm's kind and the critic's shape."""
         return {"learner": "acil", "addons": [addon.name for addon in self.addons],
-                "features": self.config.features, "feature_scale": self.config.feature_scale,
+                "features": "callable" if self._custom_phi else self.config.features,
+                "feature_scale": self.config.feature_scale,
                 "controllers": self.num_controllers, "critic": int(self.w.size)}
 
     def state_dict(self) -> dict[str, Any]:
@@ -337,3 +346,11 @@ class ACIL:
         for addon in self.addons:
             addon.load_state_dict(restored.addons.get(addon.name, {}))
 
+
+def _phi_dim(phi: FeatureMap, state_dim: int) -> int:
+    """The length of phi(s), from one call on a zero state; ValueError unless it is rows of finite numbers."""
+    features = np.asarray(phi(np.zeros((1, state_dim))), dtype=float)
+    if features.ndim != 2 or features.shape[0] != 1 or features.shape[1] < 1 or not np.all(np.isfinite(features)):
+        raise ValueError(f"features must map a (1, {state_dim}) batch of states to one row of finite numbers, "
+                         f"got shape {features.shape}")
+    return features.shape[1]

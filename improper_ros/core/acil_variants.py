@@ -23,6 +23,7 @@ from typing import Any
 
 from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.acil_addons import ADDON_NAMES, make_addons
+from improper_ros.core.features import FeatureMap
 
 VARIANTS = ("robust", "paper")
 # the settings a variant gives a value to: ACILConfig's fields (but algorithm, theta_init, seed) and the add-ons'
@@ -98,11 +99,13 @@ def _config(algorithm: str, settings: Mapping[str, Any], values: Mapping[str, An
     return config
 
 
-def build_acil(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any]) -> ACIL:
+def build_acil(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any],
+               phi: FeatureMap | None = None) -> ACIL:
+    """phi: critic features in place of the settings' (ACIL's phi)."""
     values = resolve(settings)
     addons = make_addons(list(values["robust_addons"]), float(values["min_gain"]),
                          float(values["trust_region_radius"]))
-    return ACIL(_config(algorithm, settings, values), num_controllers, state_dim, addons)
+    return ACIL(_config(algorithm, settings, values), num_controllers, state_dim, addons, phi)
 
 
 def paper_deviations(settings: Mapping[str, Any]) -> dict[str, tuple[Any, Any]]:

@@ -27,7 +27,11 @@ def make_features(kind: str, state_dim: int, scale: float | np.ndarray = 1.0) ->
     - quadratic: phi(s) = [upper triangle of x x^T, x, 1] with x = s / scale;
       exact for the value of a linear system under a mixture of linear gains.
     """
-    scale_arr = np.broadcast_to(np.asarray(scale, dtype=float), (state_dim,)).copy()
+    scale_arr = np.asarray(scale, dtype=float)
+    if scale_arr.size not in (1, state_dim):
+        raise ValueError(f"feature_scale needs 1 or {state_dim} values (one per state dimension), got {scale_arr.size}")
+    scale_arr = np.broadcast_to(scale_arr.reshape(-1) if scale_arr.size > 1 else scale_arr.reshape(()),
+                                (state_dim,)).copy()
     if np.any(scale_arr <= 0) or not np.all(np.isfinite(scale_arr)):
         raise ValueError(f"feature_scale must be positive and finite, got {scale!r}")
     if kind == "identity":

@@ -16,7 +16,7 @@ from improper_ros.core.learner import Learner
 
 LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 
-_SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
+SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
 
 
 def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any]) -> Learner:
@@ -28,7 +28,7 @@ def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings:
 
         theta = settings.get("theta_init")
         # spge_<field> settings override the paper's (variant=paper) or the fast defaults
-        overrides = {k: settings[f"spge_{k}"] for k in _SPGE_FIELDS if settings.get(f"spge_{k}") is not None}
+        overrides = {k: settings[f"spge_{k}"] for k in SPGE_FIELDS if settings.get(f"spge_{k}") is not None}
         overrides["theta_init"] = list(theta) if theta else None
         config = SPGEConfig(**overrides) if settings.get("variant") == "paper" else SPGEConfig.fast(**overrides)
         config.validate(num_controllers)

@@ -27,7 +27,7 @@ test: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) -m pytest -q test
 
 lint: setup
-	$(VENV)/bin/ruff check improper_ros test bench
+	$(VENV)/bin/ruff check improper_ros test bench examples
 
 bench: setup
 	mkdir -p build

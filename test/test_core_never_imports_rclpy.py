@@ -9,7 +9,7 @@ from pathlib import Path
 
 import improper_ros
 
-PURE_PACKAGES = ("core", "envs", "policies", "experiments.paper")
+PURE_PACKAGES = ("core", "envs", "policies", "experiments.paper", "api", "gym")
 
 
 def test_pure_packages_load_no_ros_module() -> None:

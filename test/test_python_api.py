@@ -133,5 +133,7 @@ def test_evaluate_mixture_tells_the_better_policy() -> None:
     left = evaluate_mixture(Corridor(), policies, [0.0, 1.0], episodes=4, seed=0)
     assert right.returns.tolist() == [1.0] * 4 and right.lengths.tolist() == [3] * 4 and all(right.terminated)
     assert left.returns.tolist() == [0.0] * 4 and left.lengths.tolist() == [10] * 4 and not any(left.terminated)
+    with pytest.raises(ValueError, match="mixes 3 controllers, but 2 policies"):
+        learn_mixture(Corridor(), policies, make_learner("spge", 3, 1), steps=10)
     with pytest.raises(ValueError, match="sum to 1"):
         evaluate_mixture(Corridor(), policies, [0.5, 0.6], episodes=1)

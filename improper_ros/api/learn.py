@@ -128,6 +128,9 @@ def learn_mixture(
     if not hasattr(learner, "observe"):
         count = len(policies) if policies is not None else _controller_count(env)
         learner = make_learner(learner, count, recorder.state_dim, seed=seed)
+    elif policies is not None and len(learner.probabilities()) != len(policies):
+        raise ValueError(f"the learner mixes {len(learner.probabilities())} controllers, but {len(policies)} "
+                         "policies were given")
     rollout = run_rollout(recorder, learner, UniformStream(seed), steps=steps, episodes=episodes,
                           restarts=np.random.default_rng(seed + 13), record_every=record_every)
     returns, lengths, terminated = _ended(recorder.log)

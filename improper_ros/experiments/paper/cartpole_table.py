@@ -208,8 +208,8 @@ def learn_continuing(
     per state: pi from the learner renormalised over the (all fresh)
     controllers, one default_rng(seed).random() draw through mixture.sample,
     u = -K x of the chosen controller (lqr_controller), one env step, and the
-    transition with done = fell or truncated (the sim's `done` flag) for the
-    learner. Nothing is reset for the learner: after a done step the sim starts
+    transition with done = fell or truncated and truncated (the sim's `done`
+    and `truncated` flags) for the learner. Nothing is reset for the learner: after a done step the sim starts
     the next episode itself and SPGE's next rollout starts wherever the last
     stopped (a continuing learner: restarts are not honoured). This assumes the
     mixer has step t's reward and done before it samples for state t+1, which is

@@ -19,7 +19,8 @@ t's transition (s_t, m_t, r_t, s_{t+1}) is complete:
   `done` or a reset) there is nothing to hold: the tick's transition is
   dropped and counted in `dropped` (with hold_ticks > 1 that cuts the
   decision, decision_chain.py).
-- done_t is true when any `done` message in the window was true.
+- done_t is true when any `done` message in the window was true; truncated_t when such an
+  ending was a cut (a time limit), so the learner still bootstraps from s_{t+1}.
 
 A tick whose command was forwarded but must not be learned from (an override
 input or a lock won it, `on_unlearned_forward`) still owns its window, so its
@@ -55,6 +56,7 @@ class _OpenTick:
     count: int = 0
     last: float = 0.0
     done: bool = False
+    truncated: bool = False
 
 
 class TickWindowAssembler:
@@ -87,7 +89,7 @@ class TickWindowAssembler:
             self.dropped += 1
             return []
         return [Transition(closing.state, closing.controller, closing.probs_used, reward, state, closing.tick,
-                           closing.done)]
+                           closing.done, closing.done and closing.truncated)]
 
     def on_selection(self, controller: int, probs_used: np.ndarray) -> None:
         """The controller chosen (and forwarded) at the open tick."""
@@ -112,9 +114,11 @@ class TickWindowAssembler:
         window.last = reward
         return []
 
-    def on_done(self, done: bool) -> list[Transition]:
-        if self.uses_done and self._open is not None:
-            self._open.done = self._open.done or bool(done)
+    def on_done(self, done: bool, truncated: bool = False) -> list[Transition]:
+        if self.uses_done and self._open is not None and done:
+            # an ending in the window is a cut only if every ending in it was one
+            self._open.truncated = bool(truncated) if not self._open.done else self._open.truncated and truncated
+            self._open.done = True
         return []
 
     def reset(self) -> None:

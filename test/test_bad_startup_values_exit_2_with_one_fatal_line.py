@@ -19,8 +19,9 @@ from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 
 from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
 

@@ -12,8 +12,9 @@ import os
 
 import numpy as np
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 
 from improper_ros.experiments.demos.cartpole_demo import (  # noqa: E402
     CartpoleDemoConfig,

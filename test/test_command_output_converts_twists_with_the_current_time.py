@@ -5,8 +5,9 @@ from __future__ import annotations
 import time
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 from geometry_msgs.msg import Twist, TwistStamped  # noqa: E402
 from rclpy.clock import Clock  # noqa: E402
 from std_msgs.msg import Int32  # noqa: E402

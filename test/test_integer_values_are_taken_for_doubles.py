@@ -10,8 +10,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = require("rclpy")
 
 from mixer_dds_harness import Harness  # noqa: E402
 from rcl_interfaces.msg import ParameterType  # noqa: E402

@@ -6,8 +6,9 @@ import os
 
 import numpy as np
 import pytest
+from requirements import require
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = require("rclpy")
 from rclpy.parameter import Parameter  # noqa: E402
 
 from improper_ros.nodes.lqr_controller_node import LqrControllerNode  # noqa: E402

@@ -13,8 +13,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 
 from lifecycle_msgs.msg import Transition  # noqa: E402
 from lifecycle_msgs.srv import ChangeState, GetState  # noqa: E402

@@ -15,8 +15,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = require("rclpy")
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402

@@ -7,8 +7,9 @@ import subprocess
 import sys
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
 
 pytestmark = pytest.mark.ros

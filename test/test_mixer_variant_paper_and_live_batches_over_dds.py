@@ -14,8 +14,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 from mixer_dds_harness import Harness, controller, domain_for, mixer  # noqa: E402
 
 pytestmark = pytest.mark.ros

@@ -11,6 +11,8 @@ shared-memory transport would otherwise carry data between namespaces of one mac
   mixer selected (serve:i answers i), and the mixture leaves its start pi(serve0) = 0.8 for p* = 0.5.
 - With multicast blocked at the bridge, the hosts do not find each other, until a Fast DDS discovery
   server on host C (ROS_DISCOVERY_SERVER, the README's option for such networks) joins them.
+
+Without root, `ip netns` or the wheels' `fastdds`, these tests fail under CI=true and skip elsewhere.
 """
 
 from __future__ import annotations
@@ -26,6 +28,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from multi_host_network import bridged_hosts, namespaces_unavailable
+from requirements import unavailable
 
 from improper_ros.bag.reader import read_messages
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all
@@ -45,7 +48,7 @@ START_TIMEOUT = 60.0  # seconds for the processes to start and discover each oth
 def hosts():
     reason = namespaces_unavailable()
     if reason is not None:
-        pytest.skip(f"multi-host test needs network namespaces: {reason}")
+        unavailable(f"multi-host test needs network namespaces: {reason}")
     with bridged_hosts(["a", "b", "c"]) as net:
         yield net
 
@@ -180,7 +183,7 @@ def test_without_multicast_a_discovery_server_joins_the_hosts(hosts, across_host
     and ran 1000 slots in 1.4 s; without it, none in 5 s. The whole test takes about 12 s."""
     server = discovery_server_command()
     if server is None:
-        pytest.skip("the Fast DDS discovery server tool (fastdds) is not installed")
+        unavailable("the Fast DDS discovery server tool (fastdds) is not installed")
     params = ["--params-file", str(package_config("queue_demo.yaml"))]
 
     def graph(logs: Path) -> tuple[list[NodeProcess], NodeProcess]:

@@ -7,8 +7,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 from improper_ros.experiments.demos.ros_processes import NodeProcess  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"

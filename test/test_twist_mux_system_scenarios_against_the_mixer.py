@@ -16,8 +16,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 from std_msgs.msg import Bool  # noqa: E402
 from twist_mux_harness import RatePublishers, TwistStamped, twist, twist_mux_process  # noqa: E402
 

@@ -48,18 +48,21 @@ def test_td_standardiser_centres_and_scales_the_actor_errors() -> None:
 
 
 def test_whole_cycle_scores_the_critic_phase_too() -> None:
+    """Rewards (3, 1, 4) give a step that is zero for no reading: dropping the rewards (0), the critic
+    row (the plain step over 3) or only the critic row's reward (0.075) each gives another theta."""
     learner = ACIL(_config(actor_batch=2), 2, 1, [WholeCycleScoring()])
     learner.observe(ZERO, 1, 3.0, ZERO)  # critic phase: w += beta E phi = 0 (phi = 0), kept for the actor
     assert learner.pending_transitions() == 1
     learner.observe(ZERO, 0, 1.0, ZERO)
-    learner.observe(ZERO, 0, 2.0, ZERO)
-    # three scored rows, E = r: (3, 1, 2) with psi (-1/2, 1/2), (1/2, -1/2), (1/2, -1/2): sum E psi = (0, 0)
-    np.testing.assert_allclose(learner.theta, [0.0, 0.0], atol=1e-15)
+    learner.observe(ZERO, 0, 4.0, ZERO)
+    # three scored rows, E = r: (3, 1, 4) with psi (-1/2, 1/2), (1/2, -1/2), (1/2, -1/2):
+    # sum E psi = (-3 + 1 + 4) / 2 (1, -1) = (1, -1); alpha/3 of it
+    np.testing.assert_allclose(learner.theta, [0.03, -0.03], rtol=1e-12)
     plain = ACIL(_config(actor_batch=2), 2, 1)
-    for m, r in [(1, 3.0), (0, 1.0), (0, 2.0)]:
+    for m, r in [(1, 3.0), (0, 1.0), (0, 4.0)]:
         plain.observe(ZERO, m, r, ZERO)
-    # the paper's actor sees only its own two: 0.09/2 (1 + 2) (1/2, -1/2)
-    np.testing.assert_allclose(plain.theta, [0.0675, -0.0675])
+    # the paper's actor sees only its own two: 0.09/2 (1 + 4) (1/2, -1/2)
+    np.testing.assert_allclose(plain.theta, [0.1125, -0.1125], rtol=1e-12)
     assert learner.pending_transitions() == plain.pending_transitions() == 0
 
 

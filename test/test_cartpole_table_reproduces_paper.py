@@ -23,17 +23,21 @@ ROWS = ("K1", "K2", "learned", "K_opt")
 
 @pytest.mark.slow
 def test_paper_point_table_meets_the_must_show_targets() -> None:
+    """K1's and K2's falls are not asserted here: the rule in delta_rule.py picked the seed for them
+    falling within FALLS_BAND (test_cartpole_delta_rule_picks_the_cached_seed checks that pick).
+    Asserted is what the rule does not choose: the learned mixture's falls, K_opt's, and that the
+    mixture beats both base controllers it was learned from. Measured: learned 0 falls, 500.0 mean
+    steps, pi(K1) 0.614; K_opt 0 falls (seeded: the same numbers every run)."""
     result = run_table(CartpoleExperimentConfig(trials=100), progress=False)
     print({row: result[row] for row in ROWS})
     assert result["setup"]["operating_point"] == "paper"
     assert result["setup"]["perturbation"] == "absolute"
-    assert 25 <= result["K1"]["falls"] <= 55  # measured 26
-    assert 25 <= result["K2"]["falls"] <= 55  # measured 40
-    assert result["learned"]["falls"] <= 10  # measured 0
-    assert result["learned"]["mean_steps"] >= 450.0  # measured 500.0
-    assert result["K_opt"]["falls"] == 0
+    assert result["learned"]["falls"] == 0  # measured 0 (the paper's K_conv: 8)
+    assert result["learned"]["mean_steps"] == 500.0  # measured 500.0: every trial upright to the cap
+    assert result["learned"]["falls"] < min(result["K1"]["falls"], result["K2"]["falls"])
+    assert result["K_opt"]["falls"] == 0 and result["K_opt"]["mean_steps"] == 500.0
     # learning moved away from pi(K1) = 0.9 (where 1 of 100 falls: the falls bound alone cannot tell)
-    assert result["learned"]["probabilities"][0] <= 0.75  # measured 0.61
+    assert 0.45 <= result["learned"]["probabilities"][0] <= 0.75  # measured 0.614
     assert result["setup"]["spectral_radius"]["K1"] > 1.0  # measured 1.008: unstable, slowly
     assert result["setup"]["spectral_radius"]["K2"] > 1.0  # measured 1.006
     assert result["learning"]["spge_rollout_length"] == 499

@@ -136,6 +136,29 @@ class Harness:
         with self.lock:
             return dict(self.diagnostics)
 
+    def ready_to_forward(self, controllers: Sequence[str], timeout: float = 20.0) -> None:
+        """The positive signal before an absence: the mixer reports every controller fresh (it hears
+        their commands) and its `command` publisher is in our graph (what it forwards would reach us)."""
+        def ready() -> bool:
+            with self.lock:
+                fresh = all(self.diagnostics.get(f"fresh_{name}") == "True" for name in controllers)
+            return fresh and self.node.count_publishers("command") >= 1
+        self.wait_for(ready, timeout, f"the mixer hearing {', '.join(controllers)} with its output matched")
+
+    def ticking(self, ticks: int, timeout: float = 15.0) -> tuple[float, float]:
+        """(start, end): receipt times of two /diagnostics between which the mixer ticked `ticks` times
+        or more, so an absence watched in between was watched on a running mixer, not for a fixed sleep."""
+        self.wait_for(lambda: self.diagnostics_at > time.monotonic() - 1.5, 3.0, "a current /diagnostics")
+        with self.lock:
+            start, target = self.diagnostics_at, int(self.diagnostics["ticks"]) + ticks
+
+        def counted() -> bool:
+            with self.lock:
+                return int(self.diagnostics["ticks"]) >= target
+        self.wait_for(counted, timeout, f"{ticks} more mixer ticks")
+        with self.lock:
+            return start, self.diagnostics_at
+
     def diagnostic(self, key: str) -> str | None:
         with self.lock:
             return self.diagnostics.get(key)

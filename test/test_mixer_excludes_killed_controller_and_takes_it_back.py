@@ -40,9 +40,10 @@ def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
         processes[1].kill()
         killed = time.monotonic()
         excluded_by = killed + TIMEOUT + TICK + LATENCY
-        time.sleep(2.0)
-        assert 1 not in harness.values_between(excluded_by), "a stale controller's command was forwarded"
-        assert {0, 2} <= harness.values_between(excluded_by), "the live controllers must still be mixed"
+        # positive first: the live controllers are forwarded after the exclusion; then 100 ticks watched
+        harness.wait_for_values({0, 2}, since=excluded_by, timeout=10.0)
+        _, watched = harness.ticking(100)
+        assert 1 not in harness.values_between(excluded_by, watched), "a stale controller's command was forwarded"
         with harness.lock:
             late = [(p, label) for t, p, label in harness.probabilities if t > excluded_by]
         assert late and all(label == "c0,c1,c2" and p[1] == 0.0 and abs(p[0] - 0.5) < 1e-9 for p, label in late), (
@@ -88,16 +89,16 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         for process in processes:
             process.kill()
         dead = time.monotonic()
-        time.sleep(1.5)
-        assert not harness.values_between(dead + TIMEOUT + TICK + LATENCY), "a dead controller's command was forwarded"
+        harness.wait_for(lambda: harness.diagnostic("fresh_c0") == harness.diagnostic("fresh_c1") == "False", 5.0,
+                         "diagnostics of the silence")
+        # forwarded just before the kill; now watched over a second of ticks the mixer counts as silent
+        # (waited for, as the shared machine may slow the 1 Hz diagnostics and the ticks down)
+        silent_before = int(harness.diagnostic("silent_ticks"))
+        _, watched = harness.ticking(int(STATE_HZ))
+        assert not harness.values_between(dead + TIMEOUT + TICK + LATENCY, watched), (
+            "a dead controller's command was forwarded")
+        assert int(harness.diagnostic("silent_ticks")) >= silent_before + STATE_HZ * 0.9, "the mixer ticks in silence"
         assert mix.alive(), "the mixer must survive losing every controller"
-        harness.wait_for(lambda: harness.diagnostic("fresh_c0") == "False", 3.0, "diagnostics of the silence")
-        # the mixer keeps ticking in silence (half a second's worth of ticks; waited for, as the
-        # shared machine may slow the 1 Hz diagnostics and the ticks down)
-        harness.wait_for(
-            lambda: int(harness.diagnostic("silent_ticks") or 0) > STATE_HZ * 0.5, 10.0, "silent ticks counted"
-        )
-        assert mix.alive()
         assert harness.diagnostic("stale_forwarded") == "0"
     finally:
         mix.stop()

@@ -4,6 +4,9 @@ heard, or whose publisher went silent, is engaged (a dead-man switch that has no
 
 The lock is declared in twist_mux's layout on the command line
 (locks.estop.{topic, timeout, priority}); the mixture sits at mixture_priority 10 < 255.
+Every "nothing forwarded" is watched over a counted number of mixer ticks, after a positive signal:
+forwarding seen just before, or (before the first release) the mixer hearing every controller with
+its output matched.
 """
 
 from __future__ import annotations
@@ -41,11 +44,14 @@ def test_lock_masks_the_mixture_and_released_resumes_mixing(tmp_path: Path) -> N
         )
     )
     try:
-        # never heard: engaged from the start
+        # never heard: engaged from the start. Nothing could be forwarded yet, so the positive signal is
+        # that it could: the mixer hears all three controllers, its output is matched, and it ticks
         start = harness.diagnostics_since(0.0, timeout=20.0)
         assert start["mixture"] == "masked by estop"
-        time.sleep(1.0)
-        assert harness.values_between(0.0) == set(), "a lock never heard must hold the mixture off"
+        harness.ready_to_forward(["c0", "c1", "c2"])
+        _, watched = harness.ticking(50)
+        assert harness.values_between(0.0, watched) == set(), "a lock never heard must hold the mixture off"
+        assert harness.diagnostic("mixture") == "masked by estop" and int(harness.diagnostic("masked_ticks")) >= 50
 
         harness.lock_values["estop"] = False
         released = time.monotonic()
@@ -55,8 +61,8 @@ def test_lock_masks_the_mixture_and_released_resumes_mixing(tmp_path: Path) -> N
         engaged = time.monotonic()
         first = harness.diagnostics_since(engaged + SETTLE)
         assert first["mixture"] == "masked by estop"
-        time.sleep(1.5)
-        assert harness.values_between(engaged + SETTLE) == set(), "an engaged lock must mask the mixture"
+        _, watched = harness.ticking(75)  # forwarded just before: {0, 1, 2} came since the release
+        assert harness.values_between(engaged + SETTLE, watched) == set(), "an engaged lock must mask the mixture"
         later = harness.diagnostics_since(time.monotonic())
         assert int(later["masked_ticks"]) > int(first["masked_ticks"])
         assert int(later["transitions"]) == int(first["transitions"]), "nothing is learned while masked"
@@ -72,8 +78,10 @@ def test_lock_masks_the_mixture_and_released_resumes_mixing(tmp_path: Path) -> N
 
         harness.lock_values["estop"] = None  # its publisher goes silent: timed out = engaged
         silent = time.monotonic()
-        time.sleep(LOCK_TIMEOUT + 1.0)
-        assert harness.values_between(silent + LOCK_TIMEOUT + SETTLE) == set(), "a timed-out lock must engage"
+        harness.wait_for(lambda: harness.diagnostics_at > silent + LOCK_TIMEOUT
+                         and harness.diagnostic("mixture") == "masked by estop", 5.0, "the timed-out lock engaged")
+        _, watched = harness.ticking(50)  # forwarding resumed just before (asserted above)
+        assert harness.values_between(silent + LOCK_TIMEOUT + SETTLE, watched) == set(), "a timed-out lock must engage"
         assert harness.diagnostic("stale_forwarded") == "0"
     finally:
         for process in reversed(processes):

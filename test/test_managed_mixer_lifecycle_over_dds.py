@@ -28,7 +28,7 @@ pytestmark = pytest.mark.ros
 LEARNING_RATE = 0.05
 EXPLORATION = 0.05
 SETTLE = 0.5  # a transition's effect reaching us, plus commands already in flight (a loaded machine)
-QUIET = 1.5  # how long "nothing forwarded" is watched (75 state ticks)
+TICKS = 75  # mixer ticks over which "nothing forwarded" is watched (1.5 s of states)
 
 
 class Lifecycle:
@@ -69,13 +69,17 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
     try:
         assert lifecycle.state() == "unconfigured"
         harness.wait_for(lambda: harness.diagnostic("lifecycle"), 10.0, "diagnostics of the unconfigured mixer")
-        time.sleep(QUIET)
-        assert harness.values_between(0.0) == set(), "an unconfigured mixer must forward nothing"
+        # nothing was forwarded yet, so the positive signal is that it could be: the mixer hears both
+        # controllers, its output is matched, and it ticks while the absence is watched
+        harness.ready_to_forward(["c0", "c1"])
+        _, watched = harness.ticking(TICKS)
+        assert harness.values_between(0.0, watched) == set(), "an unconfigured mixer must forward nothing"
 
         configured = lifecycle.set("configure")
         assert lifecycle.state() == "inactive"
-        time.sleep(QUIET)
-        assert harness.values_between(0.0) == set(), "an inactive mixer must forward nothing"
+        harness.ready_to_forward(["c0", "c1"])
+        _, watched = harness.ticking(TICKS)
+        assert harness.values_between(0.0, watched) == set(), "an inactive mixer must forward nothing"
         assert not checkpoint.exists()
 
         activated = lifecycle.set("activate")
@@ -86,8 +90,8 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
         deactivated = lifecycle.set("deactivate")
         assert lifecycle.state() == "inactive"
         held = harness.diagnostics_since(deactivated + SETTLE, timeout=6.0)
-        time.sleep(QUIET)
-        assert harness.values_between(deactivated + SETTLE) == set(), "a deactivated mixer must forward nothing"
+        _, watched = harness.ticking(TICKS)  # it forwarded {0, 1} just before
+        assert harness.values_between(deactivated + SETTLE, watched) == set(), "deactivated: nothing forwarded"
         later = harness.diagnostics_since(time.monotonic(), timeout=6.0)
         assert later["steps"] == held["steps"] and _thetas(later) == _thetas(held), "nothing learned while inactive"
         assert later["transitions"] == held["transitions"]
@@ -97,8 +101,8 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
         assert harness.set_parameter("inactive_fallback", True) == (True, "")
         fallback_on = time.monotonic()
         harness.wait_for_values({1}, since=fallback_on, timeout=5.0)
-        time.sleep(QUIET)
-        assert harness.values_between(fallback_on + SETTLE) == {1}, "inactive with inactive_fallback: only c1"
+        _, watched = harness.ticking(TICKS)
+        assert harness.values_between(fallback_on + SETTLE, watched) == {1}, "inactive with inactive_fallback: only c1"
         assert harness.diagnostics_since(time.monotonic(), timeout=6.0)["steps"] == held["steps"]
 
         reactivated = lifecycle.set("activate")
@@ -123,8 +127,9 @@ def test_lifecycle_gates_forwarding_and_learning_keeps_weights_and_checkpoints(
         assert saved is not None, "shutdown must write the checkpoint"
         assert saved["learner"]["log_weights"] == pytest.approx(_thetas(final), abs=1e-12)
         assert saved["learner"]["steps"] == int(final["steps"]) > held_steps
-        time.sleep(QUIET)
-        assert harness.values_between(shut_down + SETTLE) == {1}, "finalized: only the fallback (inactive_fallback)"
+        harness.wait_for_values({1}, since=shut_down + SETTLE, timeout=5.0)  # the fallback still forwards
+        _, watched = harness.ticking(TICKS)
+        assert harness.values_between(shut_down + SETTLE, watched) == {1}, "finalized: only the fallback"
         assert configured < activated < deactivated < reactivated < shut_down
     finally:
         harness.close()

@@ -51,17 +51,22 @@ def reset(world: RatePublishers) -> None:
 def test_twist_mux_scenarios(tmp_path: Path, ros_domain_id: int) -> None:
     world, mux = start(ros_domain_id, tmp_path, {"use_stamped": "false"}, type(twist()))
     try:
-        # nothing published without input (input2 never expires and outranks nothing: it has said nothing)
-        quiet = time.monotonic()
-        time.sleep(2 * SETTLE)
-        assert world.since(quiet) == [], "twist_mux should not be publishing without any input"
-
         # one input forwarded
         t = twist(2.0)
         sent = time.monotonic()
         world.pub("vel_1", t, rate=5)
         world.wait_for_message(t, sent)
         reset(world)
+
+        # nothing published without input, watched once the graph forwarded (just above): twist_mux
+        # forwards from its input callbacks only, so with every input quiet `command` stays quiet, while
+        # the mixer's statuses (1 Hz) show it running through the window
+        quiet = time.monotonic()
+        before = world.status_after(quiet)
+        after = world.status_after(quiet + 2 * SETTLE + 1.0)
+        assert world.since(quiet) == [], "twist_mux should not be publishing without any input"
+        forwarded = [key for key in before if key.startswith("forwarded ")]
+        assert forwarded and all(after[key] == before[key] for key in forwarded)
 
         # a higher priority takes over, then falls back once it times out
         t1, t2 = twist(2.0), twist(0.0, 1.0)

@@ -35,7 +35,7 @@ paper's queue tasks are continuing (done is never set), so this changes nothing 
 Divergence guards: a critic step that leaves the floats resets w to zero (counted in stats), an
 actor step that would make theta non-finite is skipped; in the finite regime neither acts.
 
-Add-ons (core.acil_addons) plug into four named points of the two steps; with none, this is
+Add-ons (core.acil_addons) plug into five named points of the two steps; with none, this is
 exactly Alg. 2-3 (test/test_acil_is_the_papers_algorithm.py checks it against a literal
 transcription). Live changes of the configuration (update_config) wait for the next cycle
 boundary, so a batch is never judged by two batch sizes.

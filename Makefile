@@ -37,10 +37,11 @@ bench: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 
-# 10 minutes of lock-step at 1 kHz; `make bench` afterwards puts build/soak.json into BENCHMARKS.md
+# 10 minutes of lock-step at half the flat-out rate measured first in the same run; `make bench`
+# afterwards puts build/soak.json into BENCHMARKS.md
 soak: setup
 	mkdir -p build
-	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/soak.py --minutes 10 --json build/soak.json
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/soak.py --minutes 10 --rate-fraction 0.5 --json build/soak.json
 
 paper: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros experiment paper --out build/paper --quick

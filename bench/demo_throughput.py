@@ -1,4 +1,4 @@
-"""Queue demo slots/s through ROS and CPU per process per slot, today's code path against this tree.
+"""Queue demo slots/s through ROS and CPU per process per slot, a baseline commit against this tree.
 
     .venv/bin/python bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
 

@@ -59,6 +59,23 @@ def test_soak_json_becomes_a_table_with_verdicts(tmp_path: Path) -> None:
     assert "The soak's 1000 Hz is 0.80x the flat-out mixer_m2 loop rate in the latency section (1250 Hz" in text
 
 
+def test_a_soak_at_a_rate_of_its_own_run_says_so_and_not_the_latency_headroom(tmp_path: Path) -> None:
+    soak = {"minutes": 1.0, "flat_out_hz": 606.0, "rate_hz": 303.0, "rate_fraction": 0.5, "slots": 18180,
+            "missed": 10, "missed_fraction": 10 / 18180, "rss_start_mb": 83.5, "rss_end_mb": 83.5, "rss_max_mb": 83.5,
+            "rss_growth_mb": 0.02, "command": "bench/soak.py --minutes 1", "load_average": [11.9, 12.5]}
+    path = tmp_path / "soak.json"
+    path.write_text(json.dumps(soak))
+    latency = tmp_path / "latency.json"
+    latency.write_text(json.dumps({"mixer_m2": {"p50_us": 900.0, "p99_us": 2000.0, "max_us": 9000.0,
+                                                "max_loop_hz": 1250.0, "states": 10, "missed": 0}}))
+    text = write_benchmarks(tmp_path / "B.md", None, latency, tmp_path / "missing.py", path)
+    assert "Mixer with M=2 in lock-step at 303 Hz for 1.0 min (18180 slots" in text
+    assert "The rate is 0.50x the flat-out loop rate measured first in the same run (606 Hz" in text
+    assert "command: `bench/soak.py --minutes 1`" in text and "load average was 11.9 at the start and 12.5" in text
+    assert "| missed ticks | 10 (0.055 %) | < 0.1 % (met) |" in text
+    assert "in the latency section" not in text.split("## Soak")[1].split("##")[0]
+
+
 def test_per_m_table_and_targets_of_the_latency_json(tmp_path: Path) -> None:
     row = {"p50_us": 400.0, "p99_us": 800.0, "max_us": 2000.0, "max_loop_hz": 3000.0, "states": 10, "missed": 0,
            "cpu_us_per_tick": 120.0}

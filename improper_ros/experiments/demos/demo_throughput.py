@@ -170,7 +170,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--slots", type=int, default=10_000, help="slots per round and variant")
     parser.add_argument("--rounds", type=int, default=2, help="interleaved rounds per variant")
     parser.add_argument("--baseline", default=BASELINE_REF,
-                        help=f"git commit of today's code path (default {BASELINE_REF}); '' measures this tree only")
+                        help=f"git commit measured as 'before' (default {BASELINE_REF}); '' measures this tree only")
     parser.add_argument("--timeout", type=float, default=300.0, help="seconds allowed per round")
     parser.add_argument("--json", type=Path, default=None, help="write the results here")
 

@@ -109,15 +109,23 @@ def soak_lines(soak: dict[str, Any], flat_out_hz: float | None = None) -> list[s
     against what this machine's DDS carries (the two come from different commands and times).
     """
     missed, growth = soak["missed_fraction"], soak["rss_growth_mb"]
-    headroom = [] if not flat_out_hz else [
+    headroom = [] if not flat_out_hz or "flat_out_hz" in soak else [
         "",
         f"The soak's {soak['rate_hz']:.0f} Hz is {soak['rate_hz'] / flat_out_hz:.2f}x the flat-out mixer_m2 loop "
         f"rate in the latency section ({flat_out_hz:.0f} Hz, from `make bench`, not the soak's run); near 1x "
         "the graph has no headroom left for a deadline of one period.",
     ]
+    same_run = [] if "flat_out_hz" not in soak else [
+        "",
+        f"The rate is {soak['rate_fraction']:.2f}x the flat-out loop rate measured first in the same run "
+        f"({soak['flat_out_hz']:.0f} Hz on this graph and machine); command: `{soak.get('command', 'bench/soak.py')}`"
+        + (f"; the machine's 1-minute load average was {soak['load_average'][0]:.1f} at the start and "
+           f"{soak['load_average'][1]:.1f} at the end ({os.cpu_count()} CPUs)." if "load_average" in soak else "."),
+    ]
     return [
         f"Mixer with M=2 in lock-step at {soak['rate_hz']:.0f} Hz for {soak['minutes']:.1f} min "
         f"({soak['slots']} slots; a tick is missed when its command is later than one period).",
+        *same_run,
         "",
         "| measure | value | target |",
         "|---|---|---|",
@@ -221,12 +229,13 @@ def write_benchmarks(out: Path, paper_summary: Path | None, latency_json: Path |
     lines += ["", "## Lock-step ROS loop rate", ""]
     lines += ([f"{k}: {v:.0f} Hz (flat out, from the latency JSON)" for k, v in loops.items()] if loops
               else [NOT_MEASURED])
-    lines += ["", "## Queue demo through ROS (bench/demo_throughput.py: before = today's code path, same run)", ""]
+    lines += ["", "## Queue demo through ROS (bench/demo_throughput.py: before = a baseline commit, its `settings` "
+              "below; after = this tree; same run)", ""]
     if throughput_json is not None and throughput_json.is_file():
         lines += [f"From `{throughput_json}`.", "", *throughput_lines(json.loads(throughput_json.read_text()))]
     else:
         lines += [NOT_MEASURED]
-    lines += ["", "## Soak (`make soak`: bench/soak.py, 10 minutes)", ""]
+    lines += ["", "## Soak (`make soak`: bench/soak.py; its length and rate below)", ""]
     if soak_json is not None and soak_json.is_file():
         lines += [f"From `{soak_json}`.", "", *soak_lines(json.loads(soak_json.read_text()), loops.get("mixer_m2"))]
     else:

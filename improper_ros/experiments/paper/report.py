@@ -90,11 +90,14 @@ def exp3_lines(cases: dict[str, Any]) -> list[str]:
         if b is None:
             continue
         lr = b["learners"]
-        verdict = "worse" if lr["exp3"] > max(lr["nac"], lr["ac"]) else "NOT worse"
+        worse = lr["exp3"] > max(lr["nac"], lr["ac"])
+        why = (" EXP3 competes with the best single controller (bandit regret), and every single controller "
+               "leaves one queue unserved, so it cannot reach the stabilising mixture." if worse else
+               " This run contradicts the expected reason (EXP3 competes only with the best single controller): "
+               "look at this case's runs before trusting either learner here.")
         out.append(f"- {name}: EXP3 tail backlog {lr['exp3']:.2f} vs NAC {lr['nac']:.2f} / AC {lr['ac']:.2f} "
-                   f"(best fixed mixture {b['best_fixed'][1]:.2f}): EXP3 is {verdict}. EXP3 competes with the "
-                   "best single controller (bandit regret), and every single controller leaves one queue "
-                   "unserved, so it cannot reach the stabilising mixture.")
+                   f"(best fixed mixture {b['best_fixed'][1]:.2f}): EXP3 is {'worse' if worse else 'NOT worse'}."
+                   + why)
     return out
 
 
@@ -124,16 +127,28 @@ def path_graph_lines(cases: dict[str, Any], delays: dict[str, Any] | None,
                      f"(std error {rows['mer']['stderr']:.2f}), a {100 * gap:.0f} % gap; the paper's: "
                      f"{100 * paper_gap:.0f} %.")
     if analysis is not None:
-        m, low = analysis["mer"], analysis["low_mer"]
-        lines.append(
-            f"- MER vs MaxWeight in {analysis['pairs']} paired rollouts of {analysis['rollout_length']} steps "
+        lines.append(_path4_analysis_line(analysis, stuck))
+    return lines
+
+
+def _path4_analysis_line(analysis: dict[str, Any], stuck: list[Any]) -> str:
+    """The paired MER/MW rollouts; each explanation only where this run's numbers support it."""
+    m, low, p_low = analysis["mer"], analysis["low_mer"], analysis["p_low"]
+    line = (f"- MER vs MaxWeight in {analysis['pairs']} paired rollouts of {analysis['rollout_length']} steps "
             f"(gamma {analysis['discount']:g}) from empty queues, on the same arrivals and draws: MER's discounted "
             f"return beats MW's by {m['mean']:.0f} +- {m['stderr']:.0f}; paired std {m['paired_std']:.0f}, unpaired "
-            f"std {m['unpaired_std']:.0f}, which is why the default variant pairs each antithetic rollout with "
-            f"common random numbers. pi(MER) = {analysis['p_low']:g} (the rest MW) gains only {low['mean']:.0f} "
-            f"+- {low['stderr']:.0f} over MW alone: near the MaxWeight corner the return is nearly flat in pi(MER), "
-            "so a trial that drifts there gets little gradient towards MER.")
-    return lines
+            f"std {m['unpaired_std']:.0f}")
+    line += (", which is why the default variant pairs each antithetic rollout with common random numbers."
+             if m["paired_std"] < m["unpaired_std"] else ": here pairing does not reduce the spread.")
+    line += f" pi(MER) = {p_low:g} (the rest MW) gains {low['mean']:.0f} +- {low['stderr']:.0f} over MW alone"
+    if low["mean"] < p_low * m["mean"]:  # less than its linear share: flat near the MaxWeight corner
+        line += (f", less than its linear share ({p_low * m['mean']:.0f}): near the MaxWeight corner the return "
+                 "is nearly flat in pi(MER)")
+        line += (", so a trial that drifts there gets little gradient towards MER (as the trials above that did "
+                 "not reach MER)." if stuck else "; every trial above reached MER all the same.")
+    else:
+        line += f", at least its linear share ({p_low * m['mean']:.0f}): the return is not flat near MaxWeight."
+    return line
 
 
 def delay_lines(table: dict[str, Any]) -> list[str]:

@@ -23,8 +23,9 @@ def write_mixer_bag(
     namespace: str = "",
     diagnostics: list[str] = (),
     controllers: str = "serve0,serve1",
+    thetas: list[list[float]] | None = None,
 ) -> None:
-    """One tick = probabilities, selected, reward, state, 10 ms apart."""
+    """One tick = probabilities, selected, reward, state (and mixer/learning's theta with `thetas`), 10 ms apart."""
     prefix = f"/{namespace}/" if namespace else "/"
     with BagWriter(path) as bag:
         types = bag.typestore.types
@@ -37,6 +38,8 @@ def write_mixer_bag(
         ]:
             bag.add_topic(prefix + topic, msgtype)
         bag.add_topic("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray")
+        if thetas is not None:
+            bag.add_topic(prefix + "mixer/learning", "std_msgs/msg/Float64MultiArray")
         header = types["std_msgs/msg/Header"](stamp=types["builtin_interfaces/msg/Time"](sec=0, nanosec=0), frame_id="")
         dimension = types["std_msgs/msg/MultiArrayDimension"](
             label=controllers, size=len(probabilities[0]), stride=len(probabilities[0])
@@ -51,6 +54,12 @@ def write_mixer_bag(
                     layout=layout, data=np.array(probabilities[tick], dtype=np.float64)
                 ),
             )
+            if thetas is not None:  # the mixer's labels: theta per controller, then the learner's statistics
+                labels = ",".join([*(f"theta_{n}" for n in controllers.split(",")), "td_error_scale", "steps"])
+                learning = types["std_msgs/msg/MultiArrayLayout"](dim=[types["std_msgs/msg/MultiArrayDimension"](
+                    label=labels, size=len(thetas[tick]) + 2, stride=len(thetas[tick]) + 2)], data_offset=0)
+                bag.write_message(prefix + "mixer/learning", stamp, types["std_msgs/msg/Float64MultiArray"](
+                    layout=learning, data=np.array([*thetas[tick], 0.5, float(tick)], dtype=np.float64)))
             chosen = types["std_msgs/msg/Int32"](data=selected[tick])
             bag.write_message(prefix + "mixer/selected", stamp, chosen)
             bag.write_message(prefix + "command", stamp, chosen)
@@ -117,6 +126,31 @@ def test_ten_tick_queue_run_gives_exact_summary(tmp_path: Path) -> None:
         assert (tmp_path / "out" / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
         assert f"]({name})" in (tmp_path / "out" / "report.md").read_text()
     assert not (tmp_path / "out" / "pole_angle.png").exists()
+
+
+def test_final_and_c_t_are_the_learned_mixture_not_the_sampling_probabilities(tmp_path: Path) -> None:
+    """An SPGE-like run: each tick was sampled with a perturbed mixture (+-0.15 around pi_theta), and the
+    last two ticks with a stale controller excluded (p = 0 for it). The report's final mixture and c_t
+    are pi_theta_t = softmax(theta_t); the sampling probabilities are kept, under their own name."""
+    thetas = [[0.0, 0.0], [0.2, 0.0], [np.log(3), 0.0], [np.log(3), 0.0]]  # pi(serve0): 0.5, 0.55, 0.75, 0.75
+    sampled = [[0.65, 0.35], [0.4, 0.6], [1.0, 0.0], [1.0, 0.0]]  # perturbed, then restricted
+    write_mixer_bag(tmp_path / "bag", sampled, [0, 1, 0, 0], rewards=[0.0] * 4, states=[[0, 0]] * 4,
+                    state_names=["q0", "q1"], thetas=thetas)
+    summary = write_report(tmp_path / "bag", tmp_path / "out", progress=False)
+    assert summary["final_probabilities"] == pytest.approx({"serve0": 0.75, "serve1": 0.25})
+    assert summary["mixture_source"] == "softmax(theta_t) from mixer/learning"
+    assert summary["last_sampling_probabilities"] == {"serve0": 1.0, "serve1": 0.0}
+    # support of the learned mixture: both; min over ticks of min_i pi_theta_t(i) = 0.25 (the sampling's: 0)
+    assert summary["c_t_support"] == ["serve0", "serve1"]
+    assert summary["c_t"] == pytest.approx(0.25)
+    report = (tmp_path / "out" / "report.md").read_text()
+    assert "| serve0 | 0.75 | 1 | 0.75 |" in report and "c_t on pi_theta_t" in report
+
+    without = tmp_path / "other"  # a bag without mixer/learning says what its numbers are
+    write_mixer_bag(without, sampled, [0, 1, 0, 0], rewards=[0.0] * 4, states=[[0, 0]] * 4, state_names=["q0", "q1"])
+    fallback = write_report(without, tmp_path / "out2", progress=False)
+    assert fallback["final_probabilities"] == {"serve0": 1.0, "serve1": 0.0}
+    assert fallback["mixture_source"].startswith("mixer/probabilities (no mixer/learning")
 
 
 def test_namespaced_topics_and_custom_gamma(tmp_path: Path) -> None:

@@ -26,14 +26,15 @@ def _save(figure: plt.Figure, path: Path) -> Path:
     return path
 
 
-def plot_probabilities(probabilities: np.ndarray, controllers: list[str], c_t: np.ndarray, path: Path) -> Path:
+def plot_probabilities(probabilities: np.ndarray, controllers: list[str], c_t: np.ndarray, path: Path,
+                       title: str = "Mixture probabilities") -> Path:
     figure, axis = plt.subplots(figsize=(8, 4))
     ticks, thinned = _thin(probabilities)
     for index, name in enumerate(controllers):
         axis.plot(ticks, thinned[:, index], label=name)
     ticks, thinned_c = _thin(c_t)
     axis.plot(ticks, thinned_c, "k--", linewidth=1, label="c_t")
-    axis.set(xlabel="tick", ylabel="probability", ylim=(-0.02, 1.02), title="Mixture probabilities")
+    axis.set(xlabel="tick", ylabel="probability", ylim=(-0.02, 1.02), title=title)
     axis.legend(loc="best")
     return _save(figure, path)
 

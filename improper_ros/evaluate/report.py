@@ -18,11 +18,21 @@ from improper_ros.evaluate.run_data import RunData, load_run
 DEFAULT_GAMMA = 0.9
 
 
+def learned_mixture(run: RunData) -> tuple[np.ndarray, str]:
+    """pi_theta_t per tick and where it came from: softmax(theta_t) of mixer/learning, or, in a bag
+    without that topic, the sampling probabilities of mixer/probabilities (perturbed and restricted)."""
+    if len(run.learned) and not np.all(np.isnan(run.learned)):
+        return run.learned, "softmax(theta_t) from mixer/learning"
+    return run.probabilities, "mixer/probabilities (no mixer/learning in the bag: the sampling probabilities)"
+
+
 def summarise(run: RunData, gamma: float = DEFAULT_GAMMA) -> dict[str, Any]:
     """The numbers of summary.json (see write_report)."""
     count = len(run.controllers)
-    final = run.probabilities[-1] if len(run.probabilities) else np.zeros(0)
-    c_trajectory = metrics.c_t(run.probabilities)
+    mixture, source = learned_mixture(run)
+    final = mixture[-1] if len(mixture) else np.zeros(0)
+    sampled = run.probabilities[-1] if len(run.probabilities) else np.zeros(0)
+    c_trajectory = metrics.c_t(mixture)
     usage = metrics.usage(run.selected, count)
     queues = run.state_positions if run.is_queue_state else np.zeros((0, 0))
     angles = run.state_positions[:, 1] if run.is_cartpole_state else np.zeros(0)
@@ -32,6 +42,8 @@ def summarise(run: RunData, gamma: float = DEFAULT_GAMMA) -> dict[str, Any]:
         "steps": int(len(run.selected)),
         "probability_messages": int(len(run.probabilities)),
         "final_probabilities": {n: float(p) for n, p in zip(run.controllers, final, strict=False)},
+        "mixture_source": source,
+        "last_sampling_probabilities": {n: float(p) for n, p in zip(run.controllers, sampled, strict=False)},
         "usage": {name: float(u) for name, u in zip(run.controllers, usage, strict=True)},
         "mean_reward": float(np.mean(run.rewards)) if len(run.rewards) else None,
         "gamma": gamma,
@@ -52,13 +64,15 @@ def summarise(run: RunData, gamma: float = DEFAULT_GAMMA) -> dict[str, Any]:
 
 def _plots(run: RunData, summary: dict[str, Any], out_dir: Path) -> list[Path]:
     written = []
-    if len(run.probabilities):
+    mixture, source = learned_mixture(run)
+    if len(mixture):
         written.append(
             plots.plot_probabilities(
-                run.probabilities,
+                mixture,
                 run.controllers,
-                metrics.c_t(run.probabilities),
+                metrics.c_t(mixture),
                 out_dir / "probabilities.png",
+                title=f"Learned mixture: {source}",
             )
         )
     if len(run.selected) and run.controllers:
@@ -86,7 +100,10 @@ def _markdown(bag: Path, summary: dict[str, Any], images: list[Path]) -> str:
         f"- ticks (mixer/selected): {summary['steps']}",
         f"- mean reward: {number(summary['mean_reward'])}",
         f"- discounted return (gamma={summary['gamma']}): {number(summary['discounted_return'])}",
-        f"- c_t (final, support {', '.join(summary['c_t_support']) or 'none'}): {number(summary['c_t'])}",
+        f"- c_t on pi_theta_t (final, support {', '.join(summary['c_t_support']) or 'none'}): "
+        f"{number(summary['c_t'])}",
+        f"- learned mixture: {summary['mixture_source']}; the probabilities each tick was sampled with stay "
+        "in the bag (mixer/probabilities) for off-policy evaluation",
     ]
     if summary["mean_backlog"] is not None:
         lines.append(f"- mean backlog (last 20% of states): {number(summary['mean_backlog'])}")
@@ -95,10 +112,11 @@ def _markdown(bag: Path, summary: dict[str, Any], images: list[Path]) -> str:
     if summary["diagnostics"]:
         for key, value in summary["diagnostics"].items():
             lines.append(f"- diagnostics {key}: {value:g}")
-    lines += ["", "| controller | final probability | usage |", "|---|---|---|"]
+    lines += ["", "| controller | final learned mixture | last sampling probability | usage |", "|---|---|---|---|"]
     for name in summary["controllers"]:
         probability = summary["final_probabilities"].get(name)
-        lines.append(f"| {name} | {number(probability)} | {number(summary['usage'].get(name))} |")
+        sampled = summary["last_sampling_probabilities"].get(name)
+        lines.append(f"| {name} | {number(probability)} | {number(sampled)} | {number(summary['usage'].get(name))} |")
     lines.append("")
     lines += [f"![{image.stem}]({image.name})" for image in images]
     return "\n".join(lines) + "\n"
@@ -114,10 +132,13 @@ def write_report(
     """Write ``report.md``, ``summary.json`` and PNG plots into ``out_dir``; return the summary.
 
     summary.json: ``steps`` (count of mixer/selected), ``final_probabilities``
-    (last mixer/probabilities message), ``usage`` (fraction of ticks each
+    (the learned mixture softmax(theta_T) of the last mixer/learning message;
+    ``mixture_source`` says when a bag without it falls back to mixer/probabilities),
+    ``last_sampling_probabilities`` (the last mixer/probabilities message: what the
+    last tick was sampled with, perturbed and restricted), ``usage`` (fraction of ticks each
     controller was selected), ``mean_reward``, ``discounted_return`` (sum of
     gamma^t r_t from the first reward; gamma default 0.9), ``c_t`` (final value
-    of the running minimum of the smallest probability on the final mixture's
+    of the running minimum of the smallest pi_theta_t on the final mixture's
     support, p > 0.01), ``mean_backlog`` (queue states only), ``upright_fraction``
     (cartpole only), ``diagnostics`` (stale/rejected counters) and ``damage``.
     """

@@ -1,8 +1,11 @@
 """Load the mixer's topics from a bag into numpy arrays, one pass, only the topics needed.
 
 Topic conventions (defaults of the mixer and the simulators): ``mixer/probabilities``
-(Float64MultiArray, ``layout.dim[0].label`` = comma-joined controller names),
-``mixer/selected`` (Int32), ``reward`` (Float64), ``state`` (JointState) and
+(Float64MultiArray, ``layout.dim[0].label`` = comma-joined controller names: the probabilities
+each tick was sampled with, perturbed by SPGE and restricted to the fresh controllers; the
+off-policy estimators need exactly these), ``mixer/learning`` (Float64MultiArray labelled
+``theta_<name>,...``: the learned mixture pi_theta_t = softmax(theta_t) of every tick, unperturbed
+and unrestricted), ``mixer/selected`` (Int32), ``reward`` (Float64), ``state`` (JointState) and
 ``/diagnostics``. A topic matches with or without a leading '/' and under any
 namespace prefix ('/robot1/mixer/selected'); with several matches the
 shortest name wins, or pass ``namespace`` to pick one.
@@ -20,13 +23,15 @@ from tqdm import tqdm
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.reader import bag_info, read_messages, read_raw
 
-PROBABILITIES, SELECTED, REWARD, STATE, DIAGNOSTICS = (
+PROBABILITIES, LEARNING, SELECTED, REWARD, STATE, DIAGNOSTICS = (
     "mixer/probabilities",
+    "mixer/learning",
     "mixer/selected",
     "reward",
     "state",
     "diagnostics",
 )
+THETA = "theta_"  # mixer/learning's label prefix of a controller's weight
 QUEUE_NAME = re.compile(r"q\d+$")
 
 
@@ -35,7 +40,8 @@ class RunData:
     """What one recorded run holds, as arrays indexed by message order."""
 
     controllers: list[str] = field(default_factory=list)
-    probabilities: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    probabilities: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # sampled with, per tick
+    learned: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))  # softmax(theta_t), per tick
     selected: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
     rewards: np.ndarray = field(default_factory=lambda: np.zeros(0))
     state_names: list[str] = field(default_factory=list)
@@ -56,7 +62,7 @@ class RunData:
 def match_topics(available: list[str], namespace: str | None = None) -> dict[str, str]:
     """Map each convention (``reward``, ``mixer/selected``...) to the bag topic that carries it."""
     chosen = {}
-    for suffix in (PROBABILITIES, SELECTED, REWARD, STATE, DIAGNOSTICS):
+    for suffix in (PROBABILITIES, LEARNING, SELECTED, REWARD, STATE, DIAGNOSTICS):
         if namespace is not None and suffix != DIAGNOSTICS:
             wanted = "/" + "/".join(p for p in (namespace.strip("/"), suffix) if p)
             candidates = [t for t in available if "/" + t.lstrip("/") == wanted]
@@ -74,6 +80,21 @@ def _rows(rows: list[np.ndarray], width: int) -> np.ndarray:
         if len(row) == width:
             table[index] = row
     return table
+
+
+def _thetas(message) -> np.ndarray:
+    """theta_t of one mixer/learning message (its theta_<name> entries, in the controllers' order)."""
+    labels = message.layout.dim[0].label.split(",") if message.layout.dim else []
+    values = np.asarray(message.data, dtype=float)
+    return np.array([v for label, v in zip(labels, values, strict=False) if label.startswith(THETA)])
+
+
+def _softmax_rows(thetas: np.ndarray) -> np.ndarray:
+    """pi_theta = softmax(theta) of every row (NaN rows stay NaN)."""
+    if thetas.size == 0:
+        return thetas
+    z = np.exp(thetas - np.max(thetas, axis=1, keepdims=True))  # shifted: large weights cannot overflow
+    return z / z.sum(axis=1, keepdims=True)
 
 
 def _salvaged_topics(bag: Path | str) -> list[str]:
@@ -101,6 +122,7 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
     run.topics = match_topics(available, namespace)
     by_topic = {topic: role for role, topic in run.topics.items()}
     probabilities: list[np.ndarray] = []
+    thetas: list[np.ndarray] = []
     selected: list[int] = []
     rewards: list[float] = []
     positions: list[np.ndarray] = []
@@ -113,6 +135,8 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
                 probabilities.append(np.asarray(data.data, dtype=float))
                 if data.layout.dim:
                     label = data.layout.dim[0].label
+            elif role == LEARNING:
+                thetas.append(_thetas(data))
             elif role == SELECTED:
                 selected.append(int(data.data))
             elif role == REWARD:
@@ -131,6 +155,7 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
     width = len(probabilities[-1]) if probabilities else 0
     run.controllers = label.split(",") if label else [f"controller{i}" for i in range(width)]
     run.probabilities = _rows(probabilities, width)
+    run.learned = _softmax_rows(_rows(thetas, width))
     run.selected = np.asarray(selected, dtype=int)
     run.rewards = np.asarray(rewards, dtype=float)
     run.state_positions = _rows(positions, len(run.state_names))

@@ -24,9 +24,10 @@ gives the table's evaluation cap instead (rollouts then start mid-episode,
 and learning is slower).
 
 runs/<timestamp>/ gets bag/, report.md, summary.json, cartpole.json, the
-report's plots (probabilities.png: the perturbed pi the mixer sampled with;
+report's plots (probabilities.png: the learned mixture softmax(theta_t) with c_t on it;
 pole_angle.png, usage.png, reward.png), learned_mixture.png (softmax(theta)
-through ROS and in the twin), episode_lengths.png (from the bag's done
+through ROS and in the twin; the perturbed probabilities SPGE sampled with stay
+in the bag, mixer/probabilities, for off-policy evaluation), episode_lengths.png (from the bag's done
 flags) and logs/; runs/latest points at the newest run.
 """
 

@@ -40,6 +40,10 @@ def test_ros_demo_ends_within_0_1_of_the_twin(tmp_path) -> None:
     assert np.max(np.abs(ros - twin)) < 0.1, (ros, twin)
     # learning happened: SPGE moved theta away from pi(K1) = 0.9
     assert abs(twin[0] - 0.9) > 0.02
+    # the report's table and the cartpole section name the same learned mixture, softmax(theta_T), not
+    # the perturbed probabilities of the last rollout (those stay in the bag)
+    assert summary["mixture_source"] == "softmax(theta_t) from mixer/learning"
+    assert [summary["final_probabilities"][k] for k in ("k1", "k2")] == pytest.approx(ros.tolist(), abs=1e-12)
     run = tmp_path / "runs" / "latest"
     for name in ("report.md", "summary.json", "cartpole.json", "pole_angle.png", "probabilities.png",
                  "episode_lengths.png", "learned_mixture.png"):

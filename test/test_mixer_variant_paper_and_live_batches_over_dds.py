@@ -50,8 +50,11 @@ def test_variant_paper_is_the_paper_in_every_parameter(tmp_path: Path) -> None:
                 node.stop()
             harness.wait_for(lambda: not harness.get_client.service_is_ready(), 10.0, "the mixer to go")
         paper_log, alpha_log = (tmp_path / "paper.log").read_text(), (tmp_path / "alpha.log").read_text()
-        assert "variant paper: exactly the paper's ACIL" in paper_log
-        assert "differs from the paper's ACIL in: actor_step_size 0.01 (paper: 0.0001)" in alpha_log
+        # the node runs restart: none, so it never claims "exactly" the paper: it names that reading
+        assert "variant paper: differs from the paper's ACIL in: restart none (paper: rho)" in paper_log
+        assert "exactly the paper" not in paper_log
+        assert ("differs from the paper's ACIL in: actor_step_size 0.01 (paper: 0.0001); restart none (paper: rho)"
+                in alpha_log)
         assert "no restarts to rho" in paper_log  # the one thing a mixer cannot do, said on its own line
     finally:
         for process in processes:

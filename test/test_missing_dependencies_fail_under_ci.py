@@ -50,7 +50,7 @@ def _pytest(tmp_path: Path, files: list[Path], ci: bool, blocked: str = "", path
 
 
 def test_without_rclpy_every_file_needing_it_fails_under_ci_and_skips_locally(tmp_path: Path) -> None:
-    """Measured: 19 files; both collections take about 5 s together."""
+    """Measured (loaded 2-core VM): 19 files; the two collections took 21 s together."""
     files = _files_requiring("rclpy")
     assert len(files) >= 19, "the rclpy tests moved away from require()"
     under_ci = _pytest(tmp_path, files, ci=True, blocked="rclpy")
@@ -67,7 +67,7 @@ def test_without_rclpy_every_file_needing_it_fails_under_ci_and_skips_locally(tm
 
 
 def test_the_multi_host_test_fails_under_ci_without_network_namespaces(tmp_path: Path) -> None:
-    """No `ip` on PATH: namespaces_unavailable() names it; under CI=true all three tests error."""
+    """No `ip` on PATH: namespaces_unavailable() names it; under CI=true all three tests error (16 s here)."""
     test = [TEST_DIR / "test_queue_graph_runs_across_three_hosts.py"]
     empty = tmp_path / "bin"
     empty.mkdir()

@@ -5,7 +5,9 @@ tests that should notice run against the copy in a subprocess (the copy comes fi
 The unmutated copy passes the same tests, so a failure is the mutant's. A mutant whose line is gone
 fails here loudly: update it with the rule it targets.
 
-Measured (loaded 2-core VM): about 3 s per mutant, 8 s for the unmutated copy.
+Measured (loaded 2-core VM): 3-9 s per mutant (the output iterate's 3,000 seeds take longest), 6 s
+for the unmutated copy, 38 s in all. Each mutant fails; the transcription as it was before it had
+its own softmax passed with the softmax mutant (its four update-rule cases).
 """
 
 from __future__ import annotations

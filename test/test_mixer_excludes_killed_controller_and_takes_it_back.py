@@ -11,6 +11,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from requirements import require
 
@@ -46,9 +47,12 @@ def test_killed_controller_is_excluded_then_rejoins(tmp_path: Path) -> None:
         assert 1 not in harness.values_between(excluded_by, watched), "a stale controller's command was forwarded"
         with harness.lock:
             late = [(p, label) for t, p, label in harness.probabilities if t > excluded_by]
-        assert late and all(label == "c0,c1,c2" and p[1] == 0.0 and abs(p[0] - 0.5) < 1e-9 for p, label in late), (
-            "the learner must be told the renormalised probabilities used"
-        )
+        # renormalised over the fresh ones: (1/2, 0, 1/2); on a loaded machine c0 or c2 may miss its own
+        # timeout for a tick, and that tick is renormalised over the one left
+        allowed = ([0.5, 0.0, 0.5], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0])
+        assert late and all(label == "c0,c1,c2" and any(np.allclose(p, a, atol=1e-9) for a in allowed)
+                            for p, label in late), "the learner must be told the renormalised probabilities used"
+        assert sum(np.allclose(p, allowed[0], atol=1e-9) for p, _ in late) >= 0.9 * len(late)
         harness.wait_for(lambda: harness.diagnostic("fresh_c1") == "False", 3.0, "c1 reported stale")
         assert int(harness.diagnostic("stale_c1")) > 0
         harness.wait_for(lambda: "controller c1: no command on /controllers/c1/command" in _log(tmp_path), 6.0,

@@ -14,8 +14,9 @@ import time
 from pathlib import Path
 
 import pytest
+from requirements import require
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = require("rclpy")
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Float64  # noqa: E402

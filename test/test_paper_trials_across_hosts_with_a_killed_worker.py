@@ -16,9 +16,9 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
 from multi_host_network import bridged_hosts, namespaces_unavailable
 from paper_summaries import without_timings
+from requirements import unavailable
 
 PORT = 8786
 
@@ -26,9 +26,7 @@ PORT = 8786
 def _require_namespaces() -> None:
     reason = namespaces_unavailable()
     if reason is not None:
-        if os.environ.get("CI") == "true":
-            pytest.fail(f"CI=true: the multi-host test must run, but {reason}")
-        pytest.skip(f"multi-host test needs network namespaces: {reason}")
+        unavailable(f"multi-host test needs network namespaces: {reason}")
 
 
 def _entries(cache: Path) -> int:

@@ -10,6 +10,11 @@ parameter_declaration.declare or rclpy itself (`use_sim_time`):
   rejects them as the wrong type.
 - checks the value functions registered with `add_value_check` (choices, "an existing file"), at
   start-up and on every change.
+- handles an empty list (`-p rates:=[]`, `rates: []`, `ros2 param set ... "[]"`), which rclpy cannot
+  hold in a typed array (rcl gives it no type: the parameter would stay uninitialised, a traceback
+  on first read): a parameter declared with a placeholder default (`[""]`, `[0.0]`, `[0]`, the
+  package's "unset" list) takes it as that placeholder; any other gets a start-up error naming it
+  (a live change is refused).
 - turns a start-up value its descriptor or a check rejects into a StartupParameterError naming the
   node, the parameter, the value and what is allowed (type, range, the descriptor's
   additional_constraints); node_main prints it as one `[FATAL]` line and exits with code 2.
@@ -98,6 +103,17 @@ def _widened(parameter: Parameter, declared_type: int) -> Parameter:
     return Parameter(parameter.name, Parameter.Type(declared_type), widened)
 
 
+def _is_empty_list(parameter: Parameter) -> bool:
+    """rcl types `[]` NOT_SET, rclpy (from a Python []) BYTE_ARRAY."""
+    return parameter.type_ in (Parameter.Type.NOT_SET, Parameter.Type.BYTE_ARRAY) and not parameter.value
+
+
+def _placeholder(default: Any) -> list | None:
+    """The package's "unset" list ([""], [0.0], [0]) when `default` is one, else None."""
+    is_list = isinstance(default, list | tuple)
+    return list(default) if is_list and len(default) == 1 and default[0] in ("", 0) else None
+
+
 def _declared_type(entry: Sequence[Any], descriptor: ParameterDescriptor) -> int | None:
     """The static type a declare_parameters entry will get, None when dynamically typed."""
     if descriptor.dynamic_typing or len(entry) < 2:
@@ -115,7 +131,7 @@ class CheckedParameters:
 
     def __init__(self, *args: Any, **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
-        self.add_pre_set_parameters_callback(self._accept_integers_for_doubles)
+        self.add_pre_set_parameters_callback(self._normalise_changes)
         self.add_on_set_parameters_callback(self._run_value_checks)
 
     # --- registration ------------------------------------------------------------
@@ -138,19 +154,36 @@ class CheckedParameters:
             descriptor = entry[2] if len(entry) > 2 and entry[2] is not None else ParameterDescriptor()
             entries.append((name, entry, descriptor))
         if not ignore_override:
-            self._widen_overrides(entries)
+            self._normalise_overrides(entries)
         try:
             return super().declare_parameters(namespace, parameters, ignore_override)
         except (InvalidParameterTypeException, InvalidParameterValueException) as error:
             raise self._startup_error(entries, error, ignore_override) from None
 
-    def _widen_overrides(self, entries: list[tuple[str, tuple, ParameterDescriptor]]) -> None:
+    def _normalise_overrides(self, entries: list[tuple[str, tuple, ParameterDescriptor]]) -> None:
         # the overrides of --params-file and -p, as rclpy keeps them for declare_parameters to read
         overrides = parameter_overrides(self)
         for name, entry, descriptor in entries:
             declared = _declared_type(entry, descriptor)
-            if name in overrides and declared in _WIDENED:
+            placeholder = _placeholder(entry[1]) if len(entry) > 1 else None
+            if placeholder is not None:
+                self._placeholders()[name] = placeholder
+            if name not in overrides or declared is None:
+                continue
+            if _is_empty_list(overrides[name]):
+                if placeholder is None:
+                    shown = ParameterDescriptor(type=declared, integer_range=descriptor.integer_range,
+                                                floating_point_range=descriptor.floating_point_range,
+                                                additional_constraints=descriptor.additional_constraints)
+                    raise StartupParameterError(self.get_name(), name, [], describe_allowed(shown), "an empty list")
+                overrides[name] = Parameter(name, value=placeholder)
+            else:
                 overrides[name] = _widened(overrides[name], declared)
+
+    def _placeholders(self) -> dict[str, list]:
+        if "_unset_lists" not in self.__dict__:
+            self._unset_lists: dict[str, list] = {}
+        return self._unset_lists
 
     def _startup_error(self, entries: list, error: Exception, ignore_override: bool) -> StartupParameterError:
         failed = error.args[0].rsplit(": ", 1)[-1] if error.args else ""
@@ -175,10 +208,13 @@ class CheckedParameters:
         return StartupParameterError(self.get_name(), failed, None, "see the parameter's description", str(error))
 
     # --- changes -------------------------------------------------------------------
-    def _accept_integers_for_doubles(self, parameters: list[Parameter]) -> list[Parameter]:
+    def _normalise_changes(self, parameters: list[Parameter]) -> list[Parameter]:
         accepted = []
         for parameter in parameters:
-            if self.has_parameter(parameter.name):
+            placeholder = self._placeholders().get(parameter.name)
+            if placeholder is not None and _is_empty_list(parameter):
+                parameter = Parameter(parameter.name, value=placeholder)
+            elif self.has_parameter(parameter.name):
                 parameter = _widened(parameter, self.describe_parameter(parameter.name).type)
             accepted.append(parameter)
         return accepted

@@ -24,8 +24,10 @@ from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
+from improper_ros.nodes.queue_sim_parameters import check_queue_sim_parameters, network_queues
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+MAX_SLOTS = 10**15  # slot counts (max_steps, switch_at): far beyond any run, inside int64
 
 
 class QueueSimNode(CheckedParameters, Node):
@@ -33,11 +35,15 @@ class QueueSimNode(CheckedParameters, Node):
         super().__init__("queue_sim")
         d = self.declare_parameter
         declare(self, "network", "two_queue", "conflict graph", read_only=True, choices=list(NETWORKS))
-        d("rates", [0.4, 0.4], ParameterDescriptor(description="Bernoulli arrival rate per queue", read_only=True))
+        per_queue = ", ".join(f"{name}: {network_queues(name)}" for name in NETWORKS)
+        d("rates", [0.4, 0.4], ParameterDescriptor(
+            description="Bernoulli arrival rate per queue", read_only=True,
+            additional_constraints=f"one rate in [0, 1] per queue of the network ({per_queue})"))
         d(
             "switch_at",
             -1,
-            ParameterDescriptor(description="slot at which rates_after start; -1 = never", read_only=True),
+            ParameterDescriptor(description="slot at which rates_after start; -1 = never", read_only=True,
+                                integer_range=[IntegerRange(from_value=-1, to_value=MAX_SLOTS)]),
         )
         d("rates_after", [0.0], ParameterDescriptor(description="arrival rates from switch_at on", read_only=True))
         d(
@@ -49,8 +55,10 @@ class QueueSimNode(CheckedParameters, Node):
                 integer_range=[IntegerRange(from_value=1, to_value=10**9)],
             ),
         )
-        d("seed", 0, ParameterDescriptor(description="arrival seed", read_only=True))
-        d("max_steps", 0, ParameterDescriptor(description="stop after this many slots; 0 = run forever"))
+        d("seed", 0, ParameterDescriptor(description="arrival seed", read_only=True,
+                                         integer_range=[IntegerRange(from_value=0, to_value=2**63 - 1)]))
+        d("max_steps", 0, ParameterDescriptor(description="stop after this many slots; 0 = run forever",
+                                              integer_range=[IntegerRange(from_value=0, to_value=MAX_SLOTS)]))
         d("exit_when_done", True, ParameterDescriptor(description="exit the process after max_steps slots"))
         d(
             "slot_seconds",
@@ -65,7 +73,8 @@ class QueueSimNode(CheckedParameters, Node):
             "min_subscribers",
             1,
             ParameterDescriptor(
-                description="wait for this many state subscribers before the first state", read_only=True
+                description="wait for this many state subscribers before the first state", read_only=True,
+                integer_range=[IntegerRange(from_value=0, to_value=1000)],
             ),
         )
         d(
@@ -73,9 +82,11 @@ class QueueSimNode(CheckedParameters, Node):
             2.0,
             ParameterDescriptor(
                 description="re-publish the current state, with a new stamp, if no command came for this long; "
-                "keep it above the mixer's command_timeout"
+                "keep it above the mixer's command_timeout",
+                floating_point_range=[FloatingPointRange(from_value=0.001, to_value=3600.0)],
             ),
         )
+        check_queue_sim_parameters(self)
         p = lambda name: self.get_parameter(name).value  # noqa: E731
         changes = ()
         if p("switch_at") >= 0:

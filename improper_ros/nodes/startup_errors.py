@@ -53,6 +53,8 @@ def init_error_line(error: Exception) -> str:
     option, _, value = argument.partition(" ")
     if kind == "params file" and value and not os.path.exists(value):
         reason = "no such file"
+    if kind == "parameter override rule" and value.endswith(":="):
+        reason = "no value after :=; an empty string is written ''"  # rcl says "error not set"
     allowed = _ARGUMENT_KINDS.get(kind, "see ros2 run --help")
     return f"{option} {value!r} is not allowed ({reason}); allowed: {allowed}"
 

@@ -2,8 +2,8 @@
 
 Over DDS, through the mixer's parameter services: started with -p variant:=paper the learner
 parameters are exactly the paper's (alpha 1e-4, beta 1e-3, lambda 0.1, B 50, H 30, T_c 20, phi
-linear: s / buffer, no add-ons); with -p actor_step_size:=0.01 on top only alpha differs, and the
-start-up log names it. Lowering critic_batch, actor_batch and critic_iterations of a running
+linear: s / buffer, no add-ons), and the start-up log names the one reading it runs differently
+(restart: none); with -p actor_step_size:=0.01 on top alpha differs too, and the log names it. Lowering critic_batch, actor_batch and critic_iterations of a running
 robust mixer keeps the actor updating (its actor_updates in /diagnostics) with bounded pending
 transitions.
 """
@@ -49,7 +49,9 @@ def test_variant_paper_is_the_paper_in_every_parameter(tmp_path: Path) -> None:
                 node.stop()
             harness.wait_for(lambda: not harness.get_client.service_is_ready(), 10.0, "the mixer to go")
         paper_log, alpha_log = (tmp_path / "paper.log").read_text(), (tmp_path / "alpha.log").read_text()
-        assert "variant paper: exactly the paper's ACIL" in paper_log
+        # the one reading the node cannot follow, named as what it runs: never "exactly the paper's"
+        assert "variant paper: differs from the paper's ACIL in: restart none (paper: rho)\n" in paper_log
+        assert "exactly" not in paper_log
         assert "differs from the paper's ACIL in: actor_step_size 0.01 (paper: 0.0001)" in alpha_log
         assert "no restarts to rho" in paper_log  # the one thing a mixer cannot do, said on its own line
     finally:

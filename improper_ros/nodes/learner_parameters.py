@@ -9,7 +9,7 @@ names the add-ons on top of the variant (`[""]` = none; default: the variant's o
 Not declared: `restart`. Alg. 2's actor samples s' ~ P_bar, which restarts the system to rho with
 probability 1 - gamma; a mixer cannot reset the robot or simulator it runs beside, so it always
 learns from the one trajectory it sees (restart: none, the reading of Sec. 4's "without forced
-resets"), and with variant paper it says so in its start-up log among the fields that differ.
+resets"), and its start-up log names it among the fields that differ, with variant paper too.
 """
 
 from __future__ import annotations
@@ -86,10 +86,10 @@ def acil_settings(values: Mapping[str, Any]) -> dict[str, Any]:
 
 
 def deviations_line(values: Mapping[str, Any]) -> str:
-    """One log line: how these parameters differ from the paper's ACIL (restart aside: see the module)."""
-    differs = {k: v for k, v in paper_deviations(acil_settings(values)).items() if k != "restart"}
-    if not differs:
-        return "exactly the paper's ACIL parameters"
+    """One log line: every way this learner differs from the paper's ACIL, the node's restart: none
+    (see the module) included, so that no variant is called "exactly the paper's" while it is not."""
+    differs = paper_deviations(acil_settings(values))
+
     def show(name: str, value: Any) -> Any:
         return list(value) if name == "robust_addons" else value
 

@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from rclpy.type_support import NoTypeSupportImportedException, check_is_valid_msg_type
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 
 
@@ -21,17 +22,32 @@ class InputRejected(ValueError):
 
 
 def import_message_type(name: str) -> type:
-    """'std_msgs/msg/Int32' (or 'std_msgs/Int32') -> the message class."""
+    """'std_msgs/msg/Int32' (or 'std_msgs/Int32') -> the message class; ValueError unless it is one.
+
+    Only a ROS message class passes: its rosidl type support is checked (rclpy's own check), so
+    `os/path/join` (a function) or `std_srvs/srv/Trigger` (a service) cannot become a topic type.
+    """
     parts = name.split("/")
     if len(parts) == 2:
         parts = [parts[0], "msg", parts[1]]
-    if len(parts) != 3 or not all(parts):
+    if len(parts) != 3 or not all(parts) or parts[1] != "msg":
         raise ValueError(f"message type {name!r} is not of the form package/msg/Type")
     try:
         module = importlib.import_module(f"{parts[0]}.{parts[1]}")
-        return getattr(module, parts[2])
+        cls = getattr(module, parts[2])
     except (ImportError, AttributeError):
         raise ValueError(f"message type {name!r} is not installed") from None
+    try:
+        check_is_valid_msg_type(cls)
+    except (AttributeError, RuntimeError, NoTypeSupportImportedException):
+        raise ValueError(f"{name!r} is not a ROS message type (it has no rosidl message type support)") from None
+    return cls
+
+
+def check_state_type(cls: type) -> None:
+    """ValueError unless state_to_array can read messages of `cls`."""
+    if type_name(cls) not in STATE_TYPES:
+        raise ValueError(f"the mixer cannot read {type_name(cls)} states; it reads {STATE_TYPES_IN_WORDS}")
 
 
 def state_to_array(msg: Any, expected_size: int = 0) -> np.ndarray:
@@ -63,6 +79,9 @@ _SCALAR_NAMES = frozenset(f"std_msgs/msg/{t}" for t in _SCALAR_TYPES)
 _ARRAY_TYPES = tuple(f"{t}MultiArray" for t in _SCALAR_TYPES)
 _TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
 _TWISTS = frozenset(("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped"))
+# what state_to_array reads: JointState's positions and velocities, a numeric MultiArray's data
+STATE_TYPES = ("sensor_msgs/msg/JointState", *(f"std_msgs/msg/{t}" for t in _ARRAY_TYPES))
+STATE_TYPES_IN_WORDS = f"sensor_msgs/msg/JointState or std_msgs/msg/{{{','.join(_SCALAR_TYPES)}}}MultiArray"
 # the command types whose numbers command_limits applies to; any other type is forwarded untouched
 CLAMPED_FIELDS: dict[str, tuple[str, ...]] = {
     **{f"std_msgs/msg/{t}": ("data",) for t in (*_SCALAR_TYPES, *_ARRAY_TYPES)},

@@ -55,6 +55,7 @@ from improper_ros.nodes.message_adapters import (
     check_command,
     check_limits,
     check_reward,
+    check_state_type,
     discover_type,
     import_message_type,
     labelled_array,
@@ -62,6 +63,7 @@ from improper_ros.nodes.message_adapters import (
     type_name,
 )
 from improper_ros.nodes.mixer_arbitration import MixerArbitration
+from improper_ros.nodes.mixer_checks import twist_stamping
 from improper_ros.nodes.mixer_diagnostics import SwitchRate, learning_vector, mixer_status
 from improper_ros.nodes.mixer_lifecycle import MixerLifecycle
 from improper_ros.nodes.mixer_parameters import (
@@ -74,6 +76,7 @@ from improper_ros.nodes.mixer_parameters import (
     validate_changes,
 )
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.rclpy_private import parameter_overrides
 
 # Commands and states: keep-last, reliable, small depth (a late command is worthless).
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -102,9 +105,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
             # start-up values (YAML, -p) get the same checks as run-time changes
             current = self._current_parameters()
             validate_changes(current, current)
+            self.controllers: list[str] = string_list(self._p("controllers"))
+            self.use_stamped, stamping = twist_stamping(self._p("command_type"), self._p("use_stamped"),
+                                                        parameter_overrides(self), bool(self.controllers))
         except ValueError as error:
             raise ValueError(f"invalid mixer parameters: {error}") from None
-        self.controllers: list[str] = string_list(self._p("controllers"))
         self.state_size = int(self._p("state_size"))
         self.lockstep = self._p("tick") == "state"
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -180,6 +185,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.get_logger().info(ONE_TRAJECTORY)
         else:
             self.get_logger().info(f"no learned controllers: {len(arbitration.inputs)} inputs muxed as twist_mux")
+        if stamping:
+            self.get_logger().info(stamping)
         self.lifecycle.start()
 
     # --- wiring -------------------------------------------------------------
@@ -198,7 +205,15 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 return None
             if name is None:
                 return None
+            try:  # a configured type is checked at start-up, a discovered one here
+                discovered = import_message_type(name)
+                if parameter == "state_type":
+                    check_state_type(discovered)
+            except ValueError as error:
+                self.get_logger().error(f"{parameter} discovered from the graph: {error}", throttle_duration_sec=5.0)
+                return None
             self.get_logger().info(f"{parameter} discovered from the graph: {name}")
+            return discovered
         return import_message_type(name)
 
     def _connect(self) -> bool:
@@ -211,7 +226,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.state_subscribed = True
         if self.command_type is None:
             if self.core is None:
-                self.command_type = import_message_type(output_type_name("", self._p("use_stamped"), False))
+                self.command_type = import_message_type(output_type_name("", self.use_stamped, False))
             else:
                 self.command_type = self._graph_type("command_type", [self._command_topic(n) for n in self.controllers])
             if self.command_type is not None:
@@ -225,7 +240,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
     def _open_output(self) -> None:
         """The `command` publisher (twist_mux's type for twists), and the override inputs of that type."""
         output = import_message_type(
-            output_type_name(type_name(self.command_type), self._p("use_stamped"), self.core is not None)
+            output_type_name(type_name(self.command_type), self.use_stamped, self.core is not None)
         )
         self.command_pub = publisher = self.create_publisher(output, "command", COMMAND_QOS)
         convert = converter(self.command_type, output, self.get_clock())

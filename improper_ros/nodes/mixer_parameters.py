@@ -41,6 +41,13 @@ from improper_ros.nodes.learner_parameters import (
     acil_settings,
     declare_learner_parameters,
 )
+from improper_ros.nodes.mixer_checks import (
+    PER_CONTROLLER,
+    ParameterProblem,
+    check_cycle_rows,
+    check_message_types,
+    check_without_controllers,
+)
 
 # learner parameters changeable at run time (ACIL's at its next cycle boundary)
 LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_exploration")
@@ -136,6 +143,15 @@ def declare_mixer_parameters(node: Node) -> None:
     d("reward_limits", [0.0], _descriptor("[low, high]: rewards outside are rejected; [0.0] = none"))
     d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
     d(
+        "max_cycle_rows",
+        100000,
+        _descriptor(
+            "most transitions one ACIL cycle may hold in memory (max(H, B); with whole_cycle T_c * H + B): "
+            "batch sizes beyond are refused",
+            integer_range=[IntegerRange(from_value=1, to_value=100_000_000)],
+        ),
+    )
+    d(
         "command_size",
         0,
         _descriptor(
@@ -202,6 +218,7 @@ def _check_learner(
     resolve(settings)  # variant, robust_addons and features agree
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings)  # ValueError naming the bad field
+        check_cycle_rows(settings, int(merged["max_cycle_rows"]), list(changes))
     elif algorithm == "spge":
         make_learner("spge", len(controllers), 1, settings)
     elif algorithm == "exp3":
@@ -213,7 +230,11 @@ def _check_learner(
     fixed = merged["fixed_probabilities"]
     # after a controllers change the fixed learner is resized in place; the old vector is only checked when set
     if ("fixed_probabilities" in changes or (algorithm == "fixed" and "algorithm" in changes)) and not unset(fixed):
-        check_probabilities(fixed, len(controllers))
+        try:
+            check_probabilities(fixed, len(controllers))
+        except ValueError as error:
+            raise ParameterProblem("fixed_probabilities", fixed, str(error),
+                                   f"{len(controllers)} non-negative numbers summing to 1; [0.0] = uniform") from None
 
 
 def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
@@ -233,8 +254,10 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
-    if controllers:  # without controllers (a twist_mux) there is no learner to configure
-        _check_learner(changes, merged, controllers, algorithm)
+    check_message_types(changes)
+    if not controllers:  # a twist_mux: no learner, but its settings are checked as for one controller
+        check_without_controllers({name: merged[name] for name in PER_CONTROLLER if not unset(merged[name])})
+    _check_learner(changes, merged, controllers or [""], algorithm)
     for name in ("command_limits", "state_limits", "reward_limits"):
         _check_limits(name, merged[name])
     if not (math.isfinite(merged["command_timeout"]) and merged["command_timeout"] > 0):

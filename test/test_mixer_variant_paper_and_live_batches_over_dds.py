@@ -3,9 +3,9 @@
 Over DDS, through the mixer's parameter services: started with -p variant:=paper the learner
 parameters are exactly the paper's (alpha 1e-4, beta 1e-3, lambda 0.1, B 50, H 30, T_c 20, phi
 linear: s / buffer, no add-ons), and the start-up log names the one reading it runs differently
-(restart: none); with -p actor_step_size:=0.01 on top alpha differs too, and the log names it. Lowering critic_batch, actor_batch and critic_iterations of a running
-robust mixer keeps the actor updating (its actor_updates in /diagnostics) with bounded pending
-transitions.
+(restart: none); with -p actor_step_size:=0.01 on top alpha differs too, and the log names it.
+Lowering critic_batch, actor_batch and critic_iterations of a running robust mixer keeps the
+actor updating (its actor_updates in /diagnostics) with bounded pending transitions.
 """
 
 from __future__ import annotations

@@ -71,6 +71,7 @@ class Harness:
         self.diagnostics: dict[str, str] = {}
         self.diagnostics_at = 0.0  # monotonic receipt time of the latest /diagnostics
         self.publish_rewards = True
+        self.publish_states = True  # False: the environment falls silent (no state, no reward)
         self.lock_values: dict[str, bool | None] = {topic: None for topic in locks}  # None: silent
         self._state_pub = self.node.create_publisher(JointState, "state", 10)
         self._reward_pub = self.node.create_publisher(Float64, "reward", RELIABLE)
@@ -90,6 +91,8 @@ class Harness:
 
     # --- environment ---------------------------------------------------------
     def _tick(self) -> None:
+        if not self.publish_states:
+            return
         state = JointState(position=[3.0, 1.0, 2.0, 0.0])
         state.header.stamp = self.node.get_clock().now().to_msg()
         if self.publish_rewards:

@@ -10,7 +10,8 @@ The decisions are core/arbitration.py's; this module only wires them to ROS:
   asks `mixture_hold` before every decision, and hears `on_override_forward`
   for every message forwarded in its place;
 - `mixer/active` (std_msgs/String, transient local, as cmd_vel_mux latches
-  its `active`): the input being forwarded, or "idle";
+  its `active`): the input being forwarded, or "idle" (also when the mixture
+  would win but forwards nothing: no fresh controller, or no state to answer);
 - with `zero_on_lock`, one zero command when a lock starts masking the input
   being forwarded;
 - a status per twist_mux's diagnostics: every input masked or unmasked, every
@@ -80,6 +81,8 @@ class MixerArbitration:
         self._publish: Callable[[Any], None] | None = None
         self._zero: Callable[[], Any] | None = None
         self.suspended = False  # a managed mixer that is not active forwards no input (mixer_lifecycle)
+        # whether the mixture has states to answer (the node says; e.g. none for state_timeout in lock-step)
+        self.mixture_live: Callable[[], bool] = lambda: True
         self._subscriptions: list[Any] = []
         self.active_pub = node.create_publisher(String, "mixer/active", ACTIVE_QOS)
         self.active_pub.publish(String(data=IDLE))
@@ -126,8 +129,12 @@ class MixerArbitration:
 
     # --- messages -----------------------------------------------------------
     def _mixture_fresh(self, now: float) -> bool:
-        # a suspended mixture (a managed mixer not active) is no candidate: the inputs below it may win
-        return self.mixture is not None and not self.mixture.suspended and self.mixture.has_fresh_controller(now)
+        # a suspended mixture (a managed mixer not active), or one without states to answer, forwards
+        # nothing: no candidate, so the inputs below it may win and `mixer/active` says idle
+        mixture = self.mixture
+        if mixture is None or mixture.suspended:
+            return False
+        return mixture.has_fresh_controller(now) and self.mixture_live()
 
     def _on_input(self, name: str, msg: Any) -> None:
         if not finite_command(msg):

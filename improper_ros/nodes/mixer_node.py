@@ -147,6 +147,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.saved_at_tick = 0
         self.restored_from: dict | None = self._load_checkpoint()
         self._cache_tick_parameters()
+        self.arbitration.mixture_live = self._answers_states
         # re-filled for every tick instead of rebuilt (layout, list validation): see LabelledArray
         self.probabilities_msg, self.learning_msg, self.selected_msg = LabelledArray(), LabelledArray(), Int32()
 
@@ -284,6 +285,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.command_limits = limits_of(self._p("command_limits"))
         self.reward_limits = limits_of(self._p("reward_limits"))
         self.command_size = int(self._p("command_size"))
+        self.state_timeout = float(self._p("state_timeout"))
         self.checkpoint_period = int(self._p("checkpoint_period"))
 
     def _apply_parameters(self, parameters: list) -> None:
@@ -351,6 +353,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
 
     def _ros_now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
+
+    def _answers_states(self) -> bool:
+        """Whether the mixture can forward: a state came (timer: held since; lock-step: within state_timeout)."""
+        received = self.state_received_at
+        return received is not None and (not self.lockstep or time.monotonic() - received <= self.state_timeout)
 
     def _reject(self, kind: str, error: Exception) -> None:
         self.rejected[kind] += 1

@@ -77,6 +77,7 @@ def check_reward(value: float) -> float:
 _SCALAR_TYPES = ("Float64", "Float32", "Int8", "Int16", "Int32", "Int64", "UInt8", "UInt16", "UInt32", "UInt64")
 _SCALAR_NAMES = frozenset(f"std_msgs/msg/{t}" for t in _SCALAR_TYPES)
 _ARRAY_TYPES = tuple(f"{t}MultiArray" for t in _SCALAR_TYPES)
+_ARRAY_NAMES = frozenset(f"std_msgs/msg/{t}" for t in _ARRAY_TYPES)
 _TWIST_FIELDS = ("linear.x", "linear.y", "linear.z", "angular.x", "angular.y", "angular.z")
 _TWISTS = frozenset(("geometry_msgs/msg/Twist", "geometry_msgs/msg/TwistStamped"))
 # what state_to_array reads: JointState's positions and velocities, a numeric MultiArray's data
@@ -171,6 +172,14 @@ def check_command(msg: Any, limits: Sequence[float] = (), size: int = 0) -> Any:
             else:
                 _set(msg, path, np.clip(values, low, high).tolist())
     return msg
+
+
+def array_size(msg: Any) -> int:
+    """Values in a numeric array command (a std_msgs MultiArray's data); 0 for any other message."""
+    data = getattr(msg, "data", None)
+    if data is None or isinstance(data, int | float | str):
+        return 0  # the scalars' fast way out: the mixer asks for every command until a size is fixed
+    return len(data) if type_name(msg) in _ARRAY_NAMES else 0
 
 
 def labelled_array(values: Sequence[float], labels: Sequence[str]) -> Float64MultiArray:

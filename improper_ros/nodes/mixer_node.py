@@ -52,6 +52,7 @@ from improper_ros.nodes.learner_parameters import ONE_TRAJECTORY, deviations_lin
 from improper_ros.nodes.message_adapters import (
     InputRejected,
     LabelledArray,
+    array_size,
     check_command,
     check_limits,
     check_reward,
@@ -141,6 +142,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.started_at = time.monotonic()
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.clamped_commands = 0
+        self.first_command_size = 0  # the size of array commands when command_size is 0 (0: none seen yet)
         self.reported_stale: set[str] = set()  # controllers the log has called stale
         self.named_at = dict.fromkeys(self.controllers, time.monotonic())  # steady s a controller was named
         self.last_rejection = ""
@@ -405,10 +407,13 @@ class MixerNode(CheckedParameters, LifecycleNode):
         try:
             limits = self.command_limits
             before = repr(msg) if limits else ""
-            check_command(msg, limits, self.command_size)
+            size = self.command_size or self.first_command_size
+            check_command(msg, limits, size)
         except InputRejected as error:
             self._reject("command", error)
             return
+        if not size:  # command_size 0: the first valid array command fixes the size for the others
+            self.first_command_size = array_size(msg)
         if limits and repr(msg) != before:
             self.clamped_commands += 1
         self._publish(self.core.on_command(name, msg, self._now()))
@@ -476,7 +481,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             now = self._now()
             self._report_freshness(now)
-            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
+            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm"),
+                     "command_size": self.command_size or self.first_command_size or "any"}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
             extra["switches_per_second"] = f"{switch_rate:.3f}"
             if self.last_rejection:

@@ -155,7 +155,8 @@ def declare_mixer_parameters(node: Node) -> None:
         "command_size",
         0,
         _descriptor(
-            "values per array command (e.g. Float64MultiArray); others are rejected; 0 = any",
+            "values per array command (e.g. Float64MultiArray); others are rejected and counted; "
+            "0 = the size of the first valid one",
             integer_range=[IntegerRange(from_value=0, to_value=100000)],
         ),
     )

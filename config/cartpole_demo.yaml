@@ -59,6 +59,8 @@
     algorithm: spge        # SPGEConfig.fast() (variant: paper for the paper's settings)
     theta_init: [2.1972245773362196, 0.0]   # log 9: pi(K1) = 0.9, as in the table
     done_topic: done       # the sim's episode-end flags close SPGE's rollouts
+    reward_limits: [-10000.0, 0.0]   # -(x'Qx + r u^2) - fall_penalty: far beyond a step of these gains
+                                     # (a fall costs fall_penalty 100 more); an outlier is rejected, not learned
     command_timeout: 0.5
     seed: 0
     checkpoint_period: 1000

@@ -43,6 +43,8 @@ mixer:
     controller_timeouts: ["planner:1.0"]           # "name:seconds"; others use command_timeout
     command_limits: [-1.0, 1.0]                    # clamp of every numeric field of the controllers' commands
     state_limits: [-1000.0, 1000.0]                # states outside are rejected
+    reward_limits: [-1000.0, 1000.0]               # set to your reward's range: one outlier outside is
+                                                   # rejected instead of fixing the mixture for good
     seed: 0
     checkpoint_path: ""                            # e.g. /var/lib/improper_ros/mixer.json; "" = none
     checkpoint_period: 200                         # ticks; also saved on shutdown and by ~/save

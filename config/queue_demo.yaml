@@ -29,6 +29,7 @@
     variant: robust
     theta_init: [1.3862944, 0.0]   # pi(serve0) = 0.8: queue 2 grows first, then the mixture drains it
     discount: 0.9
+    reward_limits: [-2000.0, 0.0]   # -sum Q with 2 queues of buffer 1000: a reward outside is no queue's
     command_timeout: 0.5      # below queue_sim.resend_period (2 s)
     seed: 0
     checkpoint_period: 1000

@@ -41,4 +41,5 @@ twist_mux:
     hold_ticks: 10                                 # keep a sampled controller 0.5 s: no chattering drive train
     algorithm: nac
     command_timeout: 0.5
+    reward_limits: [-1000.0, 1000.0]               # your reward's range: an outlier is rejected, not learned
     checkpoint_path: ""                            # set it on the robot: learning survives restarts

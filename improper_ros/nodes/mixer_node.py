@@ -78,6 +78,7 @@ from improper_ros.nodes.mixer_parameters import (
 )
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.rclpy_private import parameter_overrides
+from improper_ros.nodes.saturation_watch import SaturationWatch
 
 # Commands and states: keep-last, reliable, small depth (a late command is worthless).
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -136,6 +137,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             self.core.gate = self.arbitration.gate
         self.switch_rate = SwitchRate()
+        self.saturation = SaturationWatch()
         self.lifecycle = MixerLifecycle(self)
         self.latest_state: np.ndarray | None = None
         self.state_received_at: float | None = None  # steady seconds of the latest valid state
@@ -481,6 +483,9 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             now = self._now()
             self._report_freshness(now)
+            saturated = self.saturation.check(self.core, self._p("algorithm"))
+            if saturated:
+                self.get_logger().warn(saturated)
             extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm"),
                      "command_size": self.command_size or self.first_command_size or "any"}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())

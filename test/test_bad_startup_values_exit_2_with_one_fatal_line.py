@@ -104,6 +104,14 @@ CASES = [
      ["use_stamped", "true", "geometry_msgs/msg/Twist", "use_stamped: false"]),
     ("mixer_node", ["-p", "command_type:=std_msgs/msg/Int32"],
      ["command_type", "'std_msgs/msg/Int32'", "twist_mux", "geometry_msgs/msg/Twist or"]),
+    # the same problems found in the other parameters of every executable (a sweep of [], -5, '')
+    ("mixer_node", ["-p", "variant:=''"], ["variant", "''", "robust, paper"]),
+    ("mixer_node", ["-p", "state_size:=-5"], ["state_size", "-5", "an integer in [0, 1000000]"]),
+    ("mixer_node", ["-p", "controllers:=[a,b]", "-p", "seed:=-5"], ["seed", "-5", "an integer in [0, "]),
+    ("mixer_node", ["-p", "checkpoint_period:=[]"], ["checkpoint_period", "[]", "an empty list", "an integer"]),
+    ("queue_controller_node", ["-p", "name:=''"], ["name", "''", "letters, digits and _"]),
+    ("lqr_controller_node", ["-p", "controller_name:=''"], ["controller_name", "''", "letters, digits and _"]),
+    ("cartpole_sim_node", ["-p", "dt:=[]"], ["dt", "[]", "an empty list", "a number in [0.0001, 1]"]),
 ]
 EXECUTABLE_MODULES = ("mixer_node", "queue_sim_node", "queue_controller_node", "cartpole_sim_node",
                       "lqr_controller_node", "recorder_node", "replay_node")

@@ -34,7 +34,7 @@ from std_msgs.msg import Float64
 from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
-from improper_ros.nodes.parameter_declaration import declare
+from improper_ros.nodes.parameter_declaration import TOPIC_TOKEN, declare, topic_token
 from improper_ros.policies.lqr import (
     CartpoleModel,
     LQRController,
@@ -70,7 +70,8 @@ class LqrControllerNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("lqr_controller")
         declare = self._declare
-        declare("controller_name", "lqr", "publishes controllers/<name>/command", read_only=True)
+        declare("controller_name", "lqr", "publishes controllers/<name>/command", read_only=True, check=topic_token,
+                constraints=TOPIC_TOKEN)
         declare("gain", [0.0], "K for u = -K [x, x_dot, theta, theta_dot]; not 4 entries: DARE")
         declare("cart_mass", 1.0, "m_k (kg)", _positive(1e3))
         declare("pole_mass", 0.1, "m_p (kg)", _positive(1e3))

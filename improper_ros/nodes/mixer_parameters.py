@@ -29,7 +29,7 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from improper_ros.core.acil_variants import acil_config, resolve
+from improper_ros.core.acil_variants import VARIANTS, acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
@@ -125,7 +125,8 @@ def declare_mixer_parameters(node: Node) -> None:
         1.0,
         _descriptor("seconds without a valid state before /diagnostics warn 'no state'", floating_point_range=SECONDS),
     )
-    d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
+    d("seed", 0, _descriptor("seed of the controller sampling", read_only=True,
+                             integer_range=[IntegerRange(from_value=0, to_value=2**63 - 1)]))
     d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
     d("checkpoint_period", 1000, _descriptor("ticks between checkpoints", integer_range=COUNT))
     d(
@@ -138,7 +139,8 @@ def declare_mixer_parameters(node: Node) -> None:
         "sensor_msgs/msg/JointState",
         _descriptor("JointState or std_msgs/msg/Float64MultiArray; empty = discover it from the graph", read_only=True),
     )
-    d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True))
+    d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True,
+                                   integer_range=[IntegerRange(from_value=0, to_value=1_000_000)]))
     d("state_limits", [0.0], _descriptor("[low, high]: states with a value outside are rejected; [0.0] = none"))
     d("reward_limits", [0.0], _descriptor("[low, high]: rewards outside are rejected; [0.0] = none"))
     d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
@@ -249,6 +251,8 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     bad = [name for name in controllers if not _NAME.match(name)]
     if bad:
         raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
+    if merged["variant"] not in VARIANTS:  # resolve() would read '' as the default
+        raise ValueError(f"variant {merged['variant']!r} is not one of {', '.join(VARIANTS)}")
     if merged["tick"] not in TICKS:
         raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
     make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale

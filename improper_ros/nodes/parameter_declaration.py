@@ -7,6 +7,7 @@ descriptor's additional_constraints, which `ros2 param describe` shows.
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Sequence
 from typing import Any
 
@@ -22,6 +23,15 @@ def one_of(choices: Sequence[str]) -> Callable[[Any], str | None]:
         return None if value in allowed else f"{value!r} is not one of {', '.join(allowed)}"
 
     return check
+
+
+_TOPIC_TOKEN = re.compile(r"^[A-Za-z][A-Za-z0-9_]*$")
+TOPIC_TOKEN = "a name of letters, digits and _ that starts with a letter (one token of a topic name)"
+
+
+def topic_token(value: Any) -> str | None:
+    """A value check: `value` can stand for <name> in a topic such as controllers/<name>/command."""
+    return None if isinstance(value, str) and _TOPIC_TOKEN.match(value) else f"{value!r} is not {TOPIC_TOKEN}"
 
 
 def declare(

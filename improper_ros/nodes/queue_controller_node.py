@@ -18,7 +18,7 @@ from improper_ros.envs.queues import NETWORKS
 from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
-from improper_ros.nodes.parameter_declaration import declare
+from improper_ros.nodes.parameter_declaration import TOPIC_TOKEN, declare, topic_token
 from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -28,7 +28,8 @@ class QueueControllerNode(CheckedParameters, Node):
     def __init__(self) -> None:
         super().__init__("queue_controller")
         d = self.declare_parameter
-        d("name", "serve0", ParameterDescriptor(description="publishes on controllers/<name>/command", read_only=True))
+        declare(self, "name", "serve0", "publishes on controllers/<name>/command", read_only=True, check=topic_token,
+                constraints=TOPIC_TOKEN)
         d("policy", "serve:0", ParameterDescriptor(description=f"one of {', '.join(POLICY_KINDS)}", read_only=True))
         declare(self, "network", "two_queue", "conflict graph", read_only=True, choices=list(NETWORKS))
         declare(self, "tie_break", "random", "how ties are broken", read_only=True, choices=TIE_BREAKS)

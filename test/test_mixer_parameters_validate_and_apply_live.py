@@ -30,6 +30,8 @@ INVALID = [
     ("controllers", ["c0", "c0"]),
     ("controller_timeouts", ["c9:1.0"]),
     ("tick", "state"),  # read-only: needs a restart
+    ("critic_iterations", 100000),  # whole_cycle: 25 * 100000 + 50 rows in one cycle, over max_cycle_rows
+    ("max_cycle_rows", 10),  # the robust cycle holds 25 * 2 + 50
 ]
 
 
@@ -45,6 +47,8 @@ def test_invalid_values_rejected_and_live_changes_applied(tmp_path: Path) -> Non
             ok, reason = harness.set_parameter(name, value)
             assert not ok and reason, f"{name}={value!r} must be rejected with a reason"
             assert harness.get_parameter(name) == before, f"{name} changed although rejected"
+            if name in ("critic_iterations", "max_cycle_rows"):
+                assert "a cycle would hold" in reason and "max_cycle_rows" in reason, reason
 
         assert harness.set_parameter("actor_step_size", 0.25) == (True, "")
         assert harness.get_parameter("actor_step_size") == 0.25

@@ -7,6 +7,7 @@ Real mixer processes, read over DDS (the graph's advertised types):
   mixer publishes Twist on `command` and subscribes Twist on its topics.* inputs, and one INFO line
   says so (a twist_mux user's Twist publishers would otherwise never match, silently). Set both,
   with controllers, and the controllers' Twist is converted to TwistStamped, as the README says.
+- `state_type: ''` (discover it): a discovered type the mixer cannot read is said and not subscribed.
 """
 
 from __future__ import annotations
@@ -55,6 +56,32 @@ def test_the_mixer_starts_says_and_follows(
         assert mixer.alive()
         wait_for(lambda: said in log.read_text(), 5.0, f"the line {said!r}")
         assert "Traceback" not in log.read_text()
+    finally:
+        node.destroy_node()
+        rclpy.try_shutdown(context=context)
+        mixer.stop()
+
+
+def test_a_discovered_state_type_it_cannot_read_is_refused_not_subscribed(ros_domain_id: int, tmp_path: Path) -> None:
+    """state_type '' (discover): a graph that carries std_msgs/String on `state` gets an ERROR line
+    and no subscription (once the mixer subscribed, then crashed on the first message)."""
+    from std_msgs.msg import String
+
+    log = tmp_path / "mixer.log"
+    parameters = {"controllers": "[a,b]", "state_type": "''", "command_type": "std_msgs/msg/Float64"}
+    mixer = NodeProcess("mixer_node", parameter_args(parameters), ros_domain_id, log, "mixer")
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=ros_domain_id)
+    node = rclpy.create_node("state_type_probe", context=context)
+    publisher = node.create_publisher(String, "state", 10)
+    try:
+        wait_for(lambda: _types(node, "/command", publishers=True), 20.0, "the mixer's command publisher")
+        said = "state_type discovered from the graph: the mixer cannot read std_msgs/msg/String states"
+        wait_for(lambda: said in log.read_text(), 10.0, f"the line {said!r}")
+        for _ in range(5):
+            publisher.publish(String(data="not a number"))
+        assert _types(node, "/state", publishers=False) == set(), "the mixer subscribed a type it cannot read"
+        assert mixer.alive() and "Traceback" not in log.read_text()
     finally:
         node.destroy_node()
         rclpy.try_shutdown(context=context)

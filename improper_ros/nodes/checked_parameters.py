@@ -13,8 +13,8 @@ parameter_declaration.declare or rclpy itself (`use_sim_time`):
 - handles an empty list (`-p rates:=[]`, `rates: []`, `ros2 param set ... "[]"`), which rclpy cannot
   hold in a typed array (rcl gives it no type: the parameter would stay uninitialised, a traceback
   on first read): a parameter declared with a placeholder default (`[""]`, `[0.0]`, `[0]`, the
-  package's "unset" list) takes it as that placeholder; any other gets a start-up error naming it
-  (a live change is refused).
+  package's "unset" list) takes it as that placeholder, one declared with a type and no value stays
+  unset; any other gets a start-up error naming it (a live change is refused).
 - turns a start-up value its descriptor or a check rejects into a StartupParameterError naming the
   node, the parameter, the value and what is allowed (type, range, the descriptor's
   additional_constraints); node_main prints it as one `[FATAL]` line and exits with code 2.
@@ -171,6 +171,9 @@ class CheckedParameters:
             if name not in overrides or declared is None:
                 continue
             if _is_empty_list(overrides[name]):
+                if isinstance(entry[1], Parameter.Type):
+                    del overrides[name]  # declared with no value: an empty list leaves it unset
+                    continue
                 if placeholder is None:
                     shown = ParameterDescriptor(type=declared, integer_range=descriptor.integer_range,
                                                 floating_point_range=descriptor.floating_point_range,

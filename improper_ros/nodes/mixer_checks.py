@@ -59,23 +59,24 @@ def check_without_controllers(set_lists: Mapping[str, Sequence[float]]) -> None:
         raise ParameterProblem(name, value, problem, "one value per controller; [0.0] = unset")
 
 
-def cycle_rows(settings: Mapping[str, Any]) -> int:
-    """Transitions one ACIL cycle keeps in memory at most: a batch (H or B) at a time, or, with the
-    whole_cycle add-on, the critic phase's T_c * H rows too, kept for the actor step."""
+def cycle_rows(settings: Mapping[str, Any]) -> tuple[int, bool]:
+    """Transitions one ACIL cycle keeps in memory at most, and whether whole_cycle is on: a batch (H
+    or B) at a time, or, with the whole_cycle add-on, the critic phase's T_c * H rows too, kept for
+    the actor step."""
     values = resolve(settings)
     critic, iterations, actor = (int(values[name]) for name in CYCLE_FIELDS)
     if "whole_cycle" in values["robust_addons"]:
-        return critic * iterations + actor
-    return max(critic, actor)
+        return critic * iterations + actor, True
+    return max(critic, actor), False
 
 
 def check_cycle_rows(settings: Mapping[str, Any], limit: int, changed: Sequence[str]) -> None:
     """At most `limit` (max_cycle_rows) rows per cycle; the error names the parameter just changed."""
-    rows = cycle_rows(settings)
+    rows, whole_cycle = cycle_rows(settings)
     if rows <= limit:
         return
-    how = ("critic_batch * critic_iterations + actor_batch: whole_cycle keeps the critic's rows"
-           if "whole_cycle" in resolve(settings)["robust_addons"] else "the larger of critic_batch and actor_batch")
+    how = ("critic_batch * critic_iterations + actor_batch: whole_cycle keeps the critic's rows" if whole_cycle
+           else "the larger of critic_batch and actor_batch")
     name = next((n for n in (*CYCLE_FIELDS, "robust_addons") if n in changed), "max_cycle_rows")
     value = settings.get(name) if name != "max_cycle_rows" else limit
     raise ParameterProblem(
@@ -96,8 +97,7 @@ def twist_stamping(command_type: str, use_stamped: bool, given: Collection[str],
     """
     if "command_type" not in given or not command_type:
         return use_stamped, ""
-    twists = (TWIST, TWIST_STAMPED)
-    if command_type not in twists:
+    if command_type not in (TWIST, TWIST_STAMPED):
         if learning:
             return use_stamped, ""
         raise ParameterProblem("command_type", command_type, "no controllers: the mixer is a twist_mux of twists",

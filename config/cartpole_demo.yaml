@@ -60,6 +60,8 @@
     theta_init: [2.1972245773362196, 0.0]   # log 9: pi(K1) = 0.9, as in the table
     done_topic: done       # the sim's episode-end flags: a fall closes SPGE's rollout
     truncated_topic: truncated   # which endings were the step limit's cut (not a termination)
+    reward_limits: [-10000.0, 0.0]   # -(x'Qx + r u^2) - fall_penalty: far beyond a step of these gains
+                                     # (a fall costs fall_penalty 100 more); an outlier is rejected, not learned
     command_timeout: 0.5
     seed: 0
     checkpoint_period: 1000

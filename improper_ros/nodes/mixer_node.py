@@ -52,9 +52,11 @@ from improper_ros.nodes.learner_parameters import ONE_TRAJECTORY, deviations_lin
 from improper_ros.nodes.message_adapters import (
     InputRejected,
     LabelledArray,
+    array_size,
     check_command,
     check_limits,
     check_reward,
+    check_state_type,
     discover_type,
     import_message_type,
     labelled_array,
@@ -62,6 +64,7 @@ from improper_ros.nodes.message_adapters import (
     type_name,
 )
 from improper_ros.nodes.mixer_arbitration import MixerArbitration
+from improper_ros.nodes.mixer_checks import twist_stamping
 from improper_ros.nodes.mixer_diagnostics import SwitchRate, learning_vector, mixer_status
 from improper_ros.nodes.mixer_lifecycle import MixerLifecycle
 from improper_ros.nodes.mixer_parameters import (
@@ -74,6 +77,8 @@ from improper_ros.nodes.mixer_parameters import (
     validate_changes,
 )
 from improper_ros.nodes.node_main import run_node
+from improper_ros.nodes.rclpy_private import parameter_overrides
+from improper_ros.nodes.saturation_watch import SaturationWatch
 
 # Commands and states: keep-last, reliable, small depth (a late command is worthless).
 COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -102,9 +107,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
             # start-up values (YAML, -p) get the same checks as run-time changes
             current = self._current_parameters()
             validate_changes(current, current)
+            self.controllers: list[str] = string_list(self._p("controllers"))
+            self.use_stamped, stamping = twist_stamping(self._p("command_type"), self._p("use_stamped"),
+                                                        parameter_overrides(self), bool(self.controllers))
         except ValueError as error:
             raise ValueError(f"invalid mixer parameters: {error}") from None
-        self.controllers: list[str] = string_list(self._p("controllers"))
         self.state_size = int(self._p("state_size"))
         self.lockstep = self._p("tick") == "state"
         self.steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -132,18 +139,21 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             self.core.gate = self.arbitration.gate
         self.switch_rate = SwitchRate()
+        self.saturation = SaturationWatch()
         self.lifecycle = MixerLifecycle(self)
         self.latest_state: np.ndarray | None = None
         self.state_received_at: float | None = None  # steady seconds of the latest valid state
         self.started_at = time.monotonic()
         self.rejected = {"state": 0, "reward": 0, "command": 0}
         self.clamped_commands = 0
+        self.first_command_size = 0  # the size of array commands when command_size is 0 (0: none seen yet)
         self.reported_stale: set[str] = set()  # controllers the log has called stale
         self.named_at = dict.fromkeys(self.controllers, time.monotonic())  # steady s a controller was named
         self.last_rejection = ""
         self.saved_at_tick = 0
         self.restored_from: dict | None = self._load_checkpoint()
         self._cache_tick_parameters()
+        self.arbitration.mixture_live = self._answers_states
         # re-filled for every tick instead of rebuilt (layout, list validation): see LabelledArray
         self.probabilities_msg, self.learning_msg, self.selected_msg = LabelledArray(), LabelledArray(), Int32()
 
@@ -185,6 +195,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.get_logger().info(ONE_TRAJECTORY)
         else:
             self.get_logger().info(f"no learned controllers: {len(arbitration.inputs)} inputs muxed as twist_mux")
+        if stamping:
+            self.get_logger().info(stamping)
         self.lifecycle.start()
 
     # --- wiring -------------------------------------------------------------
@@ -203,7 +215,15 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 return None
             if name is None:
                 return None
+            try:  # a configured type is checked at start-up, a discovered one here
+                discovered = import_message_type(name)
+                if parameter == "state_type":
+                    check_state_type(discovered)
+            except ValueError as error:
+                self.get_logger().error(f"{parameter} discovered from the graph: {error}", throttle_duration_sec=5.0)
+                return None
             self.get_logger().info(f"{parameter} discovered from the graph: {name}")
+            return discovered
         return import_message_type(name)
 
     def _connect(self) -> bool:
@@ -216,7 +236,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.state_subscribed = True
         if self.command_type is None:
             if self.core is None:
-                self.command_type = import_message_type(output_type_name("", self._p("use_stamped"), False))
+                self.command_type = import_message_type(output_type_name("", self.use_stamped, False))
             else:
                 self.command_type = self._graph_type("command_type", [self._command_topic(n) for n in self.controllers])
             if self.command_type is not None:
@@ -230,7 +250,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
     def _open_output(self) -> None:
         """The `command` publisher (twist_mux's type for twists), and the override inputs of that type."""
         output = import_message_type(
-            output_type_name(type_name(self.command_type), self._p("use_stamped"), self.core is not None)
+            output_type_name(type_name(self.command_type), self.use_stamped, self.core is not None)
         )
         self.command_pub = publisher = self.create_publisher(output, "command", COMMAND_QOS)
         convert = converter(self.command_type, output, self.get_clock())
@@ -274,6 +294,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.command_limits = limits_of(self._p("command_limits"))
         self.reward_limits = limits_of(self._p("reward_limits"))
         self.command_size = int(self._p("command_size"))
+        self.state_timeout = float(self._p("state_timeout"))
         self.checkpoint_period = int(self._p("checkpoint_period"))
 
     def _apply_parameters(self, parameters: list) -> None:
@@ -343,6 +364,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
     def _ros_now(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
 
+    def _answers_states(self) -> bool:
+        """Whether the mixture can forward: a state came (timer: held since; lock-step: within state_timeout)."""
+        received = self.state_received_at
+        return received is not None and (not self.lockstep or time.monotonic() - received <= self.state_timeout)
+
     def _reject(self, kind: str, error: Exception) -> None:
         self.rejected[kind] += 1
         self.last_rejection = f"{kind}: {error}"
@@ -389,10 +415,13 @@ class MixerNode(CheckedParameters, LifecycleNode):
         try:
             limits = self.command_limits
             before = repr(msg) if limits else ""
-            check_command(msg, limits, self.command_size)
+            size = self.command_size or self.first_command_size
+            check_command(msg, limits, size)
         except InputRejected as error:
             self._reject("command", error)
             return
+        if not size:  # command_size 0: the first valid array command fixes the size for the others
+            self.first_command_size = array_size(msg)
         if limits and repr(msg) != before:
             self.clamped_commands += 1
         self._publish(self.core.on_command(name, msg, self._now()))
@@ -463,7 +492,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             now = self._now()
             self._report_freshness(now)
-            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm")}
+            saturated = self.saturation.check(self.core, self._p("algorithm"))
+            if saturated:
+                self.get_logger().warn(saturated)
+            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm"),
+                     "command_size": self.command_size or self.first_command_size or "any"}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
             extra["switches_per_second"] = f"{switch_rate:.3f}"
             if self.last_rejection:

@@ -29,7 +29,7 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.node import Node
 
-from improper_ros.core.acil_variants import acil_config, resolve
+from improper_ros.core.acil_variants import VARIANTS, acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
@@ -41,6 +41,13 @@ from improper_ros.nodes.learner_parameters import (
     POSITIVE,
     acil_settings,
     declare_learner_parameters,
+)
+from improper_ros.nodes.mixer_checks import (
+    PER_CONTROLLER,
+    ParameterProblem,
+    check_cycle_rows,
+    check_message_types,
+    check_without_controllers,
 )
 
 # learner parameters changeable at run time (ACIL's at its next cycle boundary)
@@ -130,7 +137,8 @@ def declare_mixer_parameters(node: Node) -> None:
         1.0,
         _descriptor("seconds without a valid state before /diagnostics warn 'no state'", floating_point_range=SECONDS),
     )
-    d("seed", 0, _descriptor("seed of the controller sampling", read_only=True))
+    d("seed", 0, _descriptor("seed of the controller sampling", read_only=True,
+                             integer_range=[IntegerRange(from_value=0, to_value=2**63 - 1)]))
     d("checkpoint_path", "", _descriptor("learned state file; empty = no checkpoints", read_only=True))
     d("checkpoint_period", 1000, _descriptor("ticks between checkpoints", integer_range=COUNT))
     d(
@@ -143,15 +151,26 @@ def declare_mixer_parameters(node: Node) -> None:
         "sensor_msgs/msg/JointState",
         _descriptor("JointState or std_msgs/msg/Float64MultiArray; empty = discover it from the graph", read_only=True),
     )
-    d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True))
+    d("state_size", 0, _descriptor("values per state; 0 = take it from the first state", read_only=True,
+                                   integer_range=[IntegerRange(from_value=0, to_value=1_000_000)]))
     d("state_limits", [0.0], _descriptor("[low, high]: states with a value outside are rejected; [0.0] = none"))
     d("reward_limits", [0.0], _descriptor("[low, high]: rewards outside are rejected; [0.0] = none"))
     d("command_limits", [0.0], _descriptor("[low, high] clamp for numeric commands; [0.0] = none"))
     d(
+        "max_cycle_rows",
+        100000,
+        _descriptor(
+            "most transitions one ACIL cycle may hold in memory (max(H, B); with whole_cycle T_c * H + B): "
+            "batch sizes beyond are refused",
+            integer_range=[IntegerRange(from_value=1, to_value=100_000_000)],
+        ),
+    )
+    d(
         "command_size",
         0,
         _descriptor(
-            "values per array command (e.g. Float64MultiArray); others are rejected; 0 = any",
+            "values per array command (e.g. Float64MultiArray); others are rejected and counted; "
+            "0 = the size of the first valid one",
             integer_range=[IntegerRange(from_value=0, to_value=100000)],
         ),
     )
@@ -220,6 +239,7 @@ def _check_learner(
     resolve(settings)  # variant, robust_addons and features agree
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings)  # ValueError naming the bad field
+        check_cycle_rows(settings, int(merged["max_cycle_rows"]), list(changes))
     elif algorithm == "spge":
         make_learner("spge", len(controllers), 1, settings)
     elif algorithm == "exp3":
@@ -231,7 +251,11 @@ def _check_learner(
     fixed = merged["fixed_probabilities"]
     # after a controllers change the fixed learner is resized in place; the old vector is only checked when set
     if ("fixed_probabilities" in changes or (algorithm == "fixed" and "algorithm" in changes)) and not unset(fixed):
-        check_probabilities(fixed, len(controllers))
+        try:
+            check_probabilities(fixed, len(controllers))
+        except ValueError as error:
+            raise ParameterProblem("fixed_probabilities", fixed, str(error),
+                                   f"{len(controllers)} non-negative numbers summing to 1; [0.0] = uniform") from None
 
 
 def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> None:
@@ -245,6 +269,8 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     bad = [name for name in controllers if not _NAME.match(name)]
     if bad:
         raise ValueError(f"controller names must be letters, digits and _ (a topic name token): {bad}")
+    if merged["variant"] not in VARIANTS:  # resolve() would read '' as the default
+        raise ValueError(f"variant {merged['variant']!r} is not one of {', '.join(VARIANTS)}")
     if merged["tick"] not in TICKS:
         raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
     check_aggregation(merged["reward_aggregation"])  # ValueError naming reward_aggregation
@@ -252,8 +278,10 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
-    if controllers:  # without controllers (a twist_mux) there is no learner to configure
-        _check_learner(changes, merged, controllers, algorithm)
+    check_message_types(changes)
+    if not controllers:  # a twist_mux: no learner, but its settings are checked as for one controller
+        check_without_controllers({name: merged[name] for name in PER_CONTROLLER if not unset(merged[name])})
+    _check_learner(changes, merged, controllers or [""], algorithm)
     for name in ("command_limits", "state_limits", "reward_limits"):
         _check_limits(name, merged[name])
     if not (math.isfinite(merged["command_timeout"]) and merged["command_timeout"] > 0):

@@ -5,8 +5,10 @@ malformed states, rewards and commands must be counted and dropped. The
 callbacks are called directly (the ones rclpy would call, found by topic on
 the node's subscriptions), not over DDS: a message costs microseconds that
 way, so a few hundred streams fit in seconds. Two nodes with the same seed:
-one gets every message, its twin only the valid ones; learning and counters
-must end identical.
+one gets every message, its twin only the valid ones (and, for a refused
+reward, the core's on_rejected_reward: in lock-step a reward message that
+arrived takes its step's place, so the pairing cannot slip); learning and
+counters must end identical.
 """
 
 from __future__ import annotations
@@ -98,6 +100,8 @@ def test_malformed_messages_never_raise_out_of_callbacks_nor_change_learning() -
                         everything[topic](to_message(topic, values))
                         if valid:
                             valid_only[topic](to_message(topic, values))
+                        elif topic == "reward":
+                            fed_valid_only.core.on_rejected_reward()
                         else:
                             assert learned(fed_everything) == before, f"rejected {topic} {values} changed learning"
                 assert sum(fed_everything.rejected.values()) == sum(not valid for *_, valid in stream)

@@ -2,9 +2,11 @@
 
 Two mixers with the same seed: one is fed the whole stream through the
 adapters and the core, the way MixerNode's callbacks feed them; its twin is
-fed only the messages an independent oracle calls valid. Rejected input must
-leave no trace, so both end with identical theta, w, counters and the same
-forwarded commands, and nothing but InputRejected is ever raised by the
+fed only the messages an independent oracle calls valid, and for a malformed
+reward the core's on_rejected_reward (a reward message that arrived takes its
+step's place, unlearned, so lock-step pairing cannot slip by one for good).
+Rejected states and commands must leave no trace; both twins end with
+identical theta, w, counters and the same forwarded commands, and nothing but InputRejected is ever raised by the
 adapters. `test_fuzz_mixer_node_callbacks_never_raise.py` runs the same
 check through the real node's subscription callbacks.
 """
@@ -167,6 +169,8 @@ class NodeLikeMixer:
                 self._record(self.core.on_command(event.controller, checked, now))
         except InputRejected:
             self.rejected[event.topic] += 1
+            if event.topic == "reward":
+                self.core.on_rejected_reward()
 
     def _record(self, decision: Any) -> None:
         if decision is not None:
@@ -213,6 +217,9 @@ def test_malformed_messages_leave_theta_w_and_decisions_as_if_never_sent(
         fed_everything.deliver(message, to_message(message, command_type), float(now))
         if message.valid:
             fed_valid_only.deliver(message, to_message(message, command_type), float(now))
+        elif message.topic == "reward":
+            fed_valid_only.core.on_rejected_reward()
+            assert snapshot(fed_everything)["theta"] == before["theta"], "a refused reward was learned from"
         else:
             assert snapshot(fed_everything) == before, f"rejected {message} changed the mixer"
 

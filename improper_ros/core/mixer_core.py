@@ -258,6 +258,13 @@ class MixerCore:
         """A reward; returns how many transitions it completed (and taught)."""
         return self._learn(self.assembler.on_reward(reward))
 
+    def on_rejected_reward(self) -> int:
+        """A reward message refused by the node's checks. Lock-step: its step is consumed unlearned, so
+        the pairing does not slip by one for good; timer mode: its tick's window just never had it."""
+        if not self.lockstep:
+            return 0
+        return self._learn(self.assembler.on_rejected_reward())
+
     def on_done(self, done: bool) -> int:
         """An episode-end flag (episodic simulators); returns how many transitions it completed."""
         if self.episode_ends is not None:

@@ -30,6 +30,7 @@ answer to the current state. Topics are delivered in order *within* a topic
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Any
@@ -59,6 +60,7 @@ class _Pending:
 
 
 _UNLEARNED = -1  # selection marker of a forwarded tick that must not be learned from
+_REJECTED = math.nan  # a refused reward's place in the queue (check_reward lets no NaN through)
 
 
 class TransitionAssembler:
@@ -131,6 +133,11 @@ class TransitionAssembler:
             self.dropped += 1
         return self._match()
 
+    def on_rejected_reward(self) -> list[Transition]:
+        """A reward message that arrived but was refused (NaN, outside reward_limits): it still takes its
+        step's place in the queue, so the next reward pairs with the next step; that step is not learned."""
+        return self.on_reward(_REJECTED)
+
     def on_done(self, done: bool, truncated: bool = False) -> list[Transition]:
         """The episode-end flags of a step, paired first-in first-out like rewards."""
         if not self.uses_done or self._awaiting_done == 0:
@@ -157,7 +164,7 @@ class TransitionAssembler:
             p = self._pending.popleft()
             ended, cut = self._dones.popleft() if self.uses_done else (False, False)
             reward = self._rewards.popleft()
-            if p.controller == _UNLEARNED:
+            if p.controller == _UNLEARNED or math.isnan(reward):
                 self.discarded += 1
                 continue
             complete.append(Transition(p.state, p.controller, p.probs_used, reward, p.next_state, p.tick, ended, cut))

@@ -433,6 +433,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 check_limits(np.array([reward]), self.reward_limits, "reward")
         except InputRejected as error:
             self._reject("reward", error)
+            self.core.on_rejected_reward()
             return
         self.core.on_reward(reward)
 

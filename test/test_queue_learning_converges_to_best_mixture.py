@@ -49,7 +49,7 @@ class PiecewiseFixed(FixedMixture):
         super().__init__(before, len(before))
         self._before, self._after, self._switch_at = np.asarray(before), np.asarray(after), switch_at
 
-    def probabilities(self) -> np.ndarray:
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return self._before if self.steps < self._switch_at else self._after
 
 

@@ -35,6 +35,11 @@ paper's queue tasks are continuing (done is never set), so this changes nothing 
 Divergence guards: a critic step that leaves the floats resets w to zero (counted in stats), an
 actor step that would make theta non-finite is skipped; in the finite regime neither acts.
 
+Contextual mixtures (policy_features, core.contextual_policy): pi_Theta(m | s) = softmax(Theta f(s)),
+Theta of shape M x d kept flat in theta; the actor's score becomes psi(s, m) = (e_m - pi(. | s)) (x) f(s)
+and the NAC Fisher is over its M * d coordinates with the same lambda; the critic is unchanged.
+policy_features = none is f = [1]: the stationary mixture, computed by the paper's code path itself.
+
 Add-ons (core.acil_addons) plug into four named points of the two steps; with none, this is
 exactly Alg. 2-3 (test/test_acil_is_the_papers_algorithm.py checks it against a literal
 transcription). Live changes of the configuration (update_config) wait for the next cycle
@@ -50,8 +55,10 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.acil_addons import Addon
+from improper_ros.core.contextual_policy import ContextualPolicy
 from improper_ros.core.features import FEATURE_KINDS, feature_dim, make_features
 from improper_ros.core.mixture import softmax
+from improper_ros.core.policy_features import STATIONARY, check_policy_features
 from improper_ros.core.rows import decode_rows, encode_rows
 
 ALGORITHMS = ("nac", "ac")
@@ -59,7 +66,7 @@ CRITIC_INITS = ("zero", "warm")
 RESTARTS = ("rho", "none")
 OUTPUT_ITERATES = ("uniform", "last")
 # fields whose change alters the critic's shape or meaning: fixed for a learner's life
-SHAPE_FIELDS = ("features", "feature_scale")
+SHAPE_FIELDS = ("features", "feature_scale", "policy_features", "policy_feature_scale")
 
 
 @dataclass
@@ -77,6 +84,8 @@ class ACILConfig:
     features: str = "buffer_scaled"  # phi
     feature_scale: float = 1000.0  # the queue buffer, which "is used to normalize ||phi(s)||"
     theta_init: list[float] | None = None  # None: theta_0 = (1, ..., 1)
+    policy_features: str = STATIONARY  # f(s) of pi_Theta(m | s) = softmax(Theta f(s)); none: f = [1]
+    policy_feature_scale: float = 1.0  # states are divided by this before f
     critic_init: str = "zero"
     restart: str = "rho"
     output_iterate: str = "uniform"
@@ -89,7 +98,9 @@ class ACILConfig:
         for name, allowed in choices.items():
             if getattr(self, name) not in allowed:
                 raise ValueError(f"{name} must be one of {', '.join(allowed)}, got {getattr(self, name)!r}")
-        for name in ("actor_step_size", "critic_step_size", "fisher_regularization", "feature_scale"):
+        check_policy_features(self.policy_features)
+        for name in ("actor_step_size", "critic_step_size", "fisher_regularization", "feature_scale",
+                     "policy_feature_scale"):
             value = getattr(self, name)
             if not (np.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a positive finite number, got {value!r}")
@@ -130,10 +141,17 @@ class ACIL:
         self.addons = list(addons)
         self.state_dim = state_dim
         self._phi = make_features(config.features, state_dim, config.feature_scale)
-        theta = np.ones(num_controllers) if config.theta_init is None else np.asarray(config.theta_init, float)
-        if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
+        self._policy: ContextualPolicy | None = None  # None: the stationary mixture
+        if config.policy_features != STATIONARY:
+            self._policy = ContextualPolicy(config.policy_features, config.policy_feature_scale, num_controllers,
+                                            state_dim)
+            theta = self._policy.initial_theta(config.theta_init)
+        else:
+            theta = np.ones(num_controllers) if config.theta_init is None else np.asarray(config.theta_init, float)
+        if theta.shape != (num_controllers * self.policy_dim,) or not np.all(np.isfinite(theta)):
             raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {config.theta_init!r}")
         self._theta = theta.copy()
+        self._state = np.zeros(state_dim)  # the latest s' observed: where probabilities() looks by default
         self._probs = softmax(self._theta)
         self.w = np.zeros(feature_dim(config.features, state_dim))
         self.phase = "critic"
@@ -146,7 +164,7 @@ class ACIL:
         self._output_rng = np.random.default_rng(config.seed)
         self._output_theta = self._theta.copy()
         for addon in self.addons:
-            addon.resize(num_controllers)
+            addon.resize(self._theta.size)
 
     # --- the learner protocol -----------------------------------------------
     @property
@@ -155,13 +173,23 @@ class ACIL:
 
     @property
     def num_controllers(self) -> int:
-        return self._theta.size
+        return self._theta.size // self.policy_dim
 
-    def probabilities(self) -> np.ndarray:
-        return self._probs
+    @property
+    def policy_dim(self) -> int:
+        """d, the length of f(s) (1: stationary)."""
+        return 1 if self._policy is None else self._policy.dim
 
-    def output_probabilities(self) -> np.ndarray:
-        return softmax(self._output_theta if self.config.output_iterate == "uniform" else self._theta)
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
+        if self._policy is None:
+            return self._probs
+        return self._policy.probabilities(self._theta, self._state if state is None else state)
+
+    def output_probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
+        theta = self._output_theta if self.config.output_iterate == "uniform" else self._theta
+        if self._policy is None:
+            return softmax(theta)
+        return self._policy.probabilities(theta, self._state if state is None else state)
 
     def critic_weights(self) -> np.ndarray:
         return self.w.copy()
@@ -186,6 +214,7 @@ class ACIL:
         done: bool = False,
     ) -> None:
         self._rows.append((state, controller, reward, next_state, probs_used, done))
+        self._state = next_state
         self.steps += 1
         critic = self.phase == "critic"
         if len(self._rows) < (self.config.critic_batch if critic else self.config.actor_batch):
@@ -199,9 +228,11 @@ class ACIL:
                 self._actor_step()
 
     def resize(self, theta: Sequence[float]) -> None:
-        theta = np.asarray(theta, dtype=float)
-        if theta.ndim != 1 or theta.size < 1 or not np.all(np.isfinite(theta)):
-            raise ValueError(f"theta must be finite weights, one per controller, got {theta!r}")
+        theta = np.asarray(theta, dtype=float).ravel()
+        if theta.size < 1 or theta.size % self.policy_dim or not np.all(np.isfinite(theta)):
+            raise ValueError(f"theta must be finite weights, {self.policy_dim} per controller, got {theta!r}")
+        if self._policy is not None:
+            self._policy.num_controllers = theta.size // self.policy_dim
         self._theta = theta.copy()
         self._probs = softmax(self._theta)
         self._output_theta = self._theta.copy()
@@ -253,9 +284,11 @@ class ACIL:
         for addon in self.addons:
             rows = addon.actor_rows(rows)
         td, _ = self._td_errors(rows)
-        probs = np.array([self._probs if p is None else p for _, _, _, _, p, _ in rows], dtype=float)
+        probs = np.array([self.probabilities(s) if p is None else p for s, _, _, _, p, _ in rows], dtype=float)
         psi = -probs
         psi[np.arange(len(rows)), [row[1] for row in rows]] += 1.0  # psi(m) = e_m - pi
+        if self._policy is not None:
+            psi = self._policy.score(psi, [row[0] for row in rows])  # psi(s, m) = (e_m - pi(. | s)) (x) f(s)
         self.last_td_scale = float(np.std(td))
         for addon in self.addons:
             td = addon.actor_td(td)
@@ -297,7 +330,9 @@ class ACIL:
         """What a checkpoint must match to be this learner's: the algorithm's kind and the critic's shape."""
         return {"learner": "acil", "addons": [addon.name for addon in self.addons],
                 "features": self.config.features, "feature_scale": self.config.feature_scale,
-                "controllers": self.num_controllers, "critic": int(self.w.size)}
+                "controllers": self.num_controllers, "critic": int(self.w.size),
+                "policy_features": self.config.policy_features,
+                "policy_feature_scale": self.config.policy_feature_scale}
 
     def state_dict(self) -> dict[str, Any]:
         return asdict(ACILState(
@@ -316,11 +351,15 @@ class ACIL:
         except TypeError as error:
             raise ValueError(f"not an ACIL checkpoint: {error}") from None
         mine = self.fingerprint()
-        theirs = restored.fingerprint or {}
+        # checkpoints written before contextual policies existed hold a stationary mixture
+        theirs = {"policy_features": STATIONARY, "policy_feature_scale": 1.0, **(restored.fingerprint or {})}
         differs = [f"{key} {theirs.get(key)!r} (this learner: {value!r})" for key, value in mine.items()
                    if theirs.get(key) != value]
         if differs:
             raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        if len(restored.theta) != self._theta.size:
+            raise ValueError(f"checkpoint's theta has {len(restored.theta)} weights, this learner's Theta "
+                             f"{self.num_controllers} x {self.policy_dim}")
         self._theta = np.asarray(restored.theta, dtype=float)
         self._probs = softmax(self._theta)
         self.w = np.asarray(restored.w, dtype=float)

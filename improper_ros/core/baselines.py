@@ -39,10 +39,10 @@ class FixedMixture(WithoutCritic):
     def theta(self) -> np.ndarray:
         return np.log(np.maximum(self._probs, 1e-300))  # softmax(theta) = pi, also with zeros in pi
 
-    def probabilities(self) -> np.ndarray:
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return self._probs
 
-    def output_probabilities(self) -> np.ndarray:
+    def output_probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return self._probs
 
     def observe(self, state, controller, reward, next_state, probs_used=None, done=False) -> None:
@@ -93,10 +93,10 @@ class Exp3(WithoutCritic):
     def theta(self) -> np.ndarray:
         return self.log_weights.copy()
 
-    def probabilities(self) -> np.ndarray:
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return (1 - self.exploration) * softmax(self.log_weights) + self.exploration / self.num_controllers
 
-    def output_probabilities(self) -> np.ndarray:
+    def output_probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return self.probabilities()
 
     def resize(self, theta: Any) -> None:

@@ -18,13 +18,20 @@ class Learner(Protocol):
 
     @property
     def theta(self) -> np.ndarray:
-        """The softmax weights of the mixture being learned: pi = softmax(theta) (a copy)."""
+        """The softmax weights of the mixture being learned: pi = softmax(theta) (a copy).
 
-    def probabilities(self) -> np.ndarray:
-        """The mixture the caller should sample the next controller from."""
+        A contextual ACIL (policy_features other than none) holds Theta (M x d) flat, row-major.
+        """
 
-    def output_probabilities(self) -> np.ndarray:
-        """The algorithm's answer so far: what it would return if stopped now.
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
+        """The mixture the caller should sample the next controller from in `state`.
+
+        Stationary learners ignore the state; a contextual one gives pi_Theta(. | state), and for
+        None the mixture at the latest next state it observed.
+        """
+
+    def output_probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
+        """The algorithm's answer so far: what it would return if stopped now (in `state`, as probabilities).
 
         ACIL as in the paper: pi of a uniformly drawn iterate theta_T^ (or the last one,
         by option); SPGE: pi_theta without its exploration perturbation.

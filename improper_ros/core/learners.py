@@ -13,6 +13,7 @@ from typing import Any
 from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.learner import Learner
+from improper_ros.core.policy_features import STATIONARY
 
 LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 
@@ -23,6 +24,9 @@ def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings:
     """A learner for `algorithm`; raises ValueError with the reason for bad settings."""
     if algorithm in ("nac", "ac"):
         return build_acil(algorithm, num_controllers, state_dim, settings)
+    if settings.get("policy_features") not in (None, STATIONARY) and algorithm in LEARNER_ALGORITHMS:
+        raise ValueError(f"policy_features {settings['policy_features']!r}: {algorithm} learns a stationary mixture "
+                         "only; a contextual one is learned by nac or ac (or set policy_features to none)")
     if algorithm == "spge":
         from improper_ros.core.spge import SPGE, SPGEConfig
 

@@ -93,11 +93,13 @@ def carry_over_theta(theta: np.ndarray, old: Sequence[str], new: Sequence[str]) 
 
     Keeping the weights keeps the kept controllers' odds against each other; a
     newcomer starts as likely as the geometric-mean kept controller, neither
-    favoured nor starved, and learning moves it from there.
+    favoured nor starved, and learning moves it from there. A contextual Theta
+    (M x d, flat) carries over row by row the same way.
     """
-    kept = {name: float(theta[old.index(name)]) for name in new if name in old}
-    start = float(np.mean(list(kept.values()))) if kept else 0.0
-    return [kept.get(name, start) for name in new]
+    rows = np.asarray(theta, dtype=float).reshape(len(old), -1)
+    kept = {name: rows[old.index(name)] for name in new if name in old}
+    start = np.mean(list(kept.values()), axis=0) if kept else np.zeros(rows.shape[1])
+    return np.array([kept.get(name, start) for name in new]).ravel().tolist()
 
 
 class MixerCore:
@@ -378,7 +380,7 @@ class MixerCore:
             and available[dwell.controller]
         ):
             return dwell.controller, dwell.probs
-        probs = restricted_probabilities(self.learner.probabilities(), available)
+        probs = restricted_probabilities(self.learner.probabilities(self._state), available)
         index = sample(probs, self.rng.random())
         self._decisions_started += 1
         self._dwell = Dwell(index, probs, self._decisions_started, self.tick)

@@ -162,7 +162,7 @@ class SPGE(WithoutCritic):
         direction = np.array(s.plan[s.run if run is None else run])
         return self.theta + self.config.alpha() * (s.sign if sign is None else sign) * direction
 
-    def probabilities(self) -> np.ndarray:
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         """pi_alpha = softmax(theta_alpha), the mixture being rolled out."""
         return softmax(self.perturbed_theta())
 
@@ -182,7 +182,7 @@ class SPGE(WithoutCritic):
                 plan += [softmax(self.perturbed_theta(run, sign))] * (self.config.rollouts - first)
         return plan
 
-    def output_probabilities(self) -> np.ndarray:
+    def output_probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         """pi_theta, the unperturbed mixture learned so far."""
         return softmax(self.theta)
 

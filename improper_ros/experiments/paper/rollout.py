@@ -17,6 +17,7 @@ their learner and these options:
 - on_episode(env, uniforms) runs after every reset, before the episode's first step (the paper
   runner's common random numbers rewind the arrivals and the stream there).
 
+Controllers are drawn from learner.probabilities(s_t) (a contextual mixture depends on the state).
 What is recorded: pi_theta = softmax(learner.theta) every `record_every` steps and at the end (SPGE's unperturbed
 mixture, not the perturbed one it rolls out), the cost -r_t and the controller of every step, the
 length and ending of every episode, and optionally theta after every step.
@@ -138,7 +139,7 @@ def run_rollout(
     t = 0
     while t < limit and len(lengths) < episode_limit:
         p_restart = restart_probability() if restart_probability is not None else 0.0
-        probs = probabilities()
+        probs = probabilities(state)
         if restrict_to is not None:
             probs = restricted_probabilities(probs, restrict_to)
         m = sample(probs, draw())

@@ -34,6 +34,7 @@ bench: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/latency.py --rate 500 --seconds 20 --json build/latency.json
 	$(PY) bench/acil_ablation.py --seeds 10 --json build/ablation.json
 	$(PY) bench/dwell_convergence.py --seeds 30 --ticks 50000 --json build/dwell.json
+	$(PY) bench/contextual.py --seeds 10 --steps 100000 --json build/contextual.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 

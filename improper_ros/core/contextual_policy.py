@@ -26,6 +26,8 @@ class ContextualPolicy:
         self.dim = policy_feature_dim(spec, state_dim)  # d
         self.state_dim = state_dim
         self.num_controllers = num_controllers
+        self._theta_seen: np.ndarray | None = None
+        self._matrix = np.zeros((num_controllers, self.dim))
 
     def initial_theta(self, theta_init: Sequence[float] | None) -> np.ndarray:
         """Theta_0 (flat): M numbers are its bias column (the rest 0: softmax(theta_init) in every state),
@@ -46,10 +48,13 @@ class ContextualPolicy:
 
     def probabilities(self, theta: np.ndarray, state: np.ndarray) -> np.ndarray:
         """pi_Theta(. | s) = softmax(Theta f(s))."""
-        state = np.asarray(state, dtype=float).reshape(1, -1)
-        if state.shape[1] != self.state_dim:
-            raise ValueError(f"the state has {state.shape[1]} values, the policy features expect {self.state_dim}")
-        return softmax(theta.reshape(self.num_controllers, self.dim) @ self.features(state)[0])
+        state = np.asarray(state, dtype=float)
+        if state.shape != (self.state_dim,):
+            raise ValueError(f"the state has {state.size} values, the policy features expect {self.state_dim}")
+        if theta is not self._theta_seen:
+            # the learner replaces theta at an actor step, never edits it: reshape once per step, not per tick
+            self._theta_seen, self._matrix = theta, theta.reshape(self.num_controllers, self.dim)
+        return softmax(self._matrix @ self.features(state[None, :])[0])
 
     def score(self, stationary_score: np.ndarray, states: Sequence[np.ndarray]) -> np.ndarray:
         """psi(s, m) = (e_m - pi(. | s)) (x) f(s) per row, from the rows' e_m - pi (B x M) -> B x (M * d)."""

@@ -81,7 +81,11 @@ def mixture_forward(probabilities: Sequence[float]) -> np.ndarray:
 
 def exact_value(probabilities: Sequence[float], discount: float) -> float:
     """V^pi(s_1) from the Bellman equation V = r + gamma P V on the non-terminal states."""
-    forward = mixture_forward(probabilities)
+    return exact_value_of_forward(mixture_forward(probabilities), discount)
+
+
+def exact_value_of_forward(forward: np.ndarray, discount: float) -> float:
+    """V(s_1) of any policy, stationary or state-dependent, given its P(forward | s_j) per state."""
     n = GOAL  # non-terminal states 0..8
     transition = np.zeros((n, n))
     reward = np.zeros(n)

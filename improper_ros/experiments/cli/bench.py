@@ -28,6 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="bench/demo_throughput.py output, included when the file exists")
     parser.add_argument("--dwell-json", type=Path, default=Path("build/dwell.json"),
                         help="bench/dwell_convergence.py output (make bench runs it), included when the file exists")
+    parser.add_argument("--contextual-json", type=Path, default=Path("build/contextual.json"),
+                        help="bench/contextual.py output (make bench runs it), included when the file exists")
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
@@ -46,6 +48,6 @@ def run(args: argparse.Namespace) -> int:
         run_paper(args.paper_dir, "quick")
     latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
     write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json,
-                     args.throughput_json, args.dwell_json)
+                     args.throughput_json, args.dwell_json, args.contextual_json)
     print(f"wrote {args.out}")
     return 0

@@ -4,7 +4,8 @@
 # per-controller timeouts and checkpoints.
 # Load with: ros2 run improper_ros mixer --ros-args --params-file config/mixer.yaml
 # Every parameter can also be given with -p name:=value; all but the read-only ones
-# (tick, rate_hz, seed, variant, robust_addons, features, feature_scale, checkpoint_path, *_type, state_size,
+# (tick, rate_hz, seed, variant, robust_addons, features, feature_scale, policy_features, policy_feature_scale,
+# checkpoint_path, *_type, state_size,
 # done_topic, hold_ticks, use_stamped, topics.*, locks.*) can be changed at run time and are
 # validated (a rejected change keeps the old value).
 mixer:

@@ -20,13 +20,18 @@ LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed")
 _SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
 
 
+def refuse_contextual(algorithm: str, settings: Mapping[str, Any]) -> None:
+    """ValueError if `settings` ask a stationary-only learner (spge, exp3, fixed) for a contextual policy."""
+    if algorithm not in ("nac", "ac") and settings.get("policy_features") not in (None, STATIONARY):
+        raise ValueError(f"policy_features {settings['policy_features']!r}: {algorithm} learns a stationary mixture "
+                         "only; a contextual one is learned by nac or ac (or set policy_features to none)")
+
+
 def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings: Mapping[str, Any]) -> Learner:
     """A learner for `algorithm`; raises ValueError with the reason for bad settings."""
     if algorithm in ("nac", "ac"):
         return build_acil(algorithm, num_controllers, state_dim, settings)
-    if settings.get("policy_features") not in (None, STATIONARY) and algorithm in LEARNER_ALGORITHMS:
-        raise ValueError(f"policy_features {settings['policy_features']!r}: {algorithm} learns a stationary mixture "
-                         "only; a contextual one is learned by nac or ac (or set policy_features to none)")
+    refuse_contextual(algorithm, settings)
     if algorithm == "spge":
         from improper_ros.core.spge import SPGE, SPGEConfig
 

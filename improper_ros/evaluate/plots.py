@@ -78,3 +78,14 @@ def plot_reward(rewards: np.ndarray, path: Path) -> Path:
     axis.set(xlabel="reward message", ylabel="reward", title="Reward")
     axis.legend(loc="best")
     return _save(figure, path)
+
+
+def plot_heatmap(values: np.ndarray, title: str, x_label: str, y_label: str, path: Path) -> Path:
+    """values[row, column] in [0, 1], NaN cells left blank; the last row and column hold everything beyond."""
+    figure, axis = plt.subplots(figsize=(6, 5))
+    image = axis.imshow(np.ma.masked_invalid(values), origin="lower", cmap="viridis", vmin=0.0, vmax=1.0)
+    figure.colorbar(image, ax=axis)
+    axis.set_title(title)
+    axis.set_xlabel(f"{x_label} (last column: >= {values.shape[1] - 1})")
+    axis.set_ylabel(f"{y_label} (last row: >= {values.shape[0] - 1})")
+    return _save(figure, path)

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from improper_ros.evaluate import metrics, plots
+from improper_ros.evaluate.policy_map import is_contextual_two_queue_run, plot_policy_map
 from improper_ros.evaluate.run_data import RunData, load_run
 
 DEFAULT_GAMMA = 0.9
@@ -66,6 +67,8 @@ def _plots(run: RunData, summary: dict[str, Any], out_dir: Path) -> list[Path]:
         written.append(plots.plot_usage(usage, run.controllers, out_dir / "usage.png"))
     if run.is_queue_state and len(run.state_positions):
         written.append(plots.plot_queues(run.state_positions, run.state_names, out_dir / "backlog.png"))
+    if is_contextual_two_queue_run(run):
+        written.append(plot_policy_map(run, out_dir / "policy_map.png"))
     if run.is_cartpole_state and len(run.state_positions):
         written.append(
             plots.plot_pole_angle(run.state_positions[:, 1], metrics.UPRIGHT_ANGLE, out_dir / "pole_angle.png")

@@ -24,6 +24,7 @@ from improper_ros.core.acil import CRITIC_INITS, OUTPUT_ITERATES
 from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.acil_variants import VARIANTS, paper_deviations, variant_values
 from improper_ros.core.features import FEATURE_KINDS
+from improper_ros.core.policy_features import POLICY_FEATURE_KINDS
 
 # descriptor ranges, shared with mixer_parameters
 POSITIVE = [FloatingPointRange(from_value=0.0, to_value=1e6)]
@@ -47,6 +48,10 @@ _FIELDS: dict[str, tuple[str, bool, dict[str, Any]]] = {
     "features": (f"phi(s): {', '.join(FEATURE_KINDS)} (paper: buffer_scaled)", True, {}),
     "feature_scale": ("states are divided by this before phi (buffer_scaled: the queue buffer)", True,
                       {"floating_point_range": [FloatingPointRange(from_value=1e-9, to_value=1e9)]}),
+    "policy_features": (f"f(s) of the contextual mixture softmax(Theta f(s)): {', '.join(POLICY_FEATURE_KINDS)} "
+                        "(none: the paper's stationary mixture; nac and ac only)", True, {}),
+    "policy_feature_scale": ("states are divided by this before f (it sets what Theta means: fixed for a run)", True,
+                             {"floating_point_range": [FloatingPointRange(from_value=1e-9, to_value=1e9)]}),
     "min_gain": ("kesten add-on: floor of the sign-agreement step gain, (0, 1]", False,
                  {"floating_point_range": FRACTION}),
     "trust_region_radius": ("trust_region add-on: most any theta coordinate moves per actor step", False,

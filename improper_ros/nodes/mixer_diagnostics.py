@@ -31,7 +31,8 @@ STATUS_NAME = "improper_ros: mixer"  # the name of the mixer's DiagnosticStatus
 
 
 def learning_vector(core: MixerCore) -> tuple[list[float], list[str]]:
-    """theta per controller, TD-error scale, critic norm, learner steps and ticks, with labels."""
+    """theta per controller (a contextual Theta: its row theta_<name>_<j> per feature j), TD-error scale,
+    critic norm, learner steps and ticks, with labels."""
     learner = core.learner
     stats = learner.stats()
     values = [
@@ -41,7 +42,10 @@ def learning_vector(core: MixerCore) -> tuple[list[float], list[str]]:
         stats.get("steps", 0.0),
         float(core.counters.ticks),
     ]
-    labels = [*(f"theta_{n}" for n in core.controllers), "td_error_scale", "critic_norm", "steps", "ticks"]
+    per_controller = learner.theta.size // len(core.controllers)
+    names = [f"theta_{n}" if per_controller == 1 else f"theta_{n}_{j}" for n in core.controllers
+             for j in range(per_controller)]
+    labels = [*names, "td_error_scale", "critic_norm", "steps", "ticks"]
     return values, labels
 
 
@@ -108,6 +112,7 @@ def mixer_status(
         values.update(zip(labels, learned, strict=True))
         values.update(steps=int(values["steps"]), ticks=c.ticks)  # counts, not the vector's floats
         values["probabilities"] = ",".join(f"{p:.4f}" for p in core.learner.probabilities())
+        values["policy_dim"] = core.learner.theta.size // len(core.controllers)  # d of softmax(Theta f(s))
         values.update({key: int(value) for key, value in core.learner.stats().items()
                        if key in ("critic_resets", "actor_updates", "pending", "updates")})  # counts
         if not np.all(np.isfinite(learned)):

@@ -32,7 +32,7 @@ from rclpy.node import Node
 from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
-from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner
+from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner, refuse_contextual
 from improper_ros.nodes.learner_parameters import (
     COUNT,
     FRACTION,
@@ -200,6 +200,7 @@ def _check_learner(
 ) -> None:
     settings = learner_settings(merged, len(controllers))
     resolve(settings)  # variant, robust_addons and features agree
+    refuse_contextual(algorithm, settings)
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings)  # ValueError naming the bad field
     elif algorithm == "spge":

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -37,11 +38,12 @@ class DwellRun:
 
 
 def run_queue_with_dwell(seed: int, hold_ticks: int, ticks: int, rates: tuple[float, float] = (0.4, 0.4),
-                         discount: float = 0.9) -> DwellRun:
-    """{serve:0, serve:1} mixed by NAC (package defaults) from pi(serve0) = 0.8, seed as the demo's."""
+                         discount: float = 0.9, settings: dict[str, Any] | None = None) -> DwellRun:
+    """{serve:0, serve:1} mixed by NAC (package defaults) from pi(serve0) = 0.8, seed as the demo's;
+    `settings`: learner settings on top (the mixer parameters of the ROS run it twins)."""
     env = QueueNetwork(QueueNetworkConfig(rates=rates), seed=seed)
     policies = [make_queue_policy(spec, env.schedules) for spec in ("serve:0", "serve:1")]
-    settings = {"discount": decision_discount(discount, hold_ticks), "theta_init": DEMO_START}
+    settings = {"discount": decision_discount(discount, hold_ticks), "theta_init": DEMO_START, **(settings or {})}
     learner = make_learner("nac", 2, env.num_queues, settings)
     core = MixerCore(["serve0", "serve1"], learner, seed=seed, command_timeout=1e9, hold_ticks=hold_ticks,
                      discount=discount)

@@ -1,7 +1,9 @@
 """`improper-ros evaluate BAG --out DIR`: the offline report of a recorded mixer run.
 
 `improper-ros evaluate BAG --candidate P1 P2 ... [--candidate ...]` estimates,
-from the same bag, the value of other fixed mixtures (see ``off_policy``).
+from the same bag, the value of other fixed mixtures (see ``off_policy``);
+`--candidate-checkpoint CKPT` that of the policy a mixer checkpoint holds, contextual
+softmax(Theta f(s)) or stationary, at the logged states (``checkpoint_candidate``).
 """
 
 from __future__ import annotations
@@ -35,6 +37,12 @@ def register(subparsers: Any) -> None:
         help="a fixed mixture (one probability per controller) to evaluate off-policy; repeat for more",
     )
     parser.add_argument(
+        "--candidate-checkpoint",
+        action="append",
+        metavar="CKPT",
+        help="a mixer checkpoint whose policy pi(. | s) to evaluate off-policy at the logged states; repeat for more",
+    )
+    parser.add_argument(
         "--segment", type=int, default=DEFAULT_SEGMENT, help="ticks per segment (episode) of the off-policy estimate"
     )
     parser.set_defaults(func=run)
@@ -44,10 +52,10 @@ def run(args: argparse.Namespace) -> int:
     if not 0.0 <= args.gamma <= 1.0:
         print("error: --gamma must be in [0, 1]", file=sys.stderr)
         return 2
-    if args.candidate:
+    if args.candidate or args.candidate_checkpoint:
         return _off_policy(args)
     if args.out is None:
-        print("error: --out is required unless --candidate is given", file=sys.stderr)
+        print("error: --out is required unless --candidate or --candidate-checkpoint is given", file=sys.stderr)
         return 2
     try:
         summary = write_report(args.bag, args.out, gamma=args.gamma, namespace=args.namespace, progress=not args.json)
@@ -75,8 +83,9 @@ def _off_policy(args: argparse.Namespace) -> int:
     try:
         result = estimate_bag(
             args.bag,
-            args.candidate,
+            args.candidate or [],
             namespace=args.namespace,
+            checkpoints=args.candidate_checkpoint or [],
             progress=not args.json,
             segment_length=args.segment,
             gamma=args.gamma,
@@ -104,7 +113,7 @@ def _off_policy(args: argparse.Namespace) -> int:
         for e in estimates:
             rows.append(
                 (
-                    " ".join(f"{p:g}" for p in e["candidate"]),
+                    e["label"],
                     _interval(e["pdis"], e["pdis_interval"]),
                     _interval(e["wis"], e["wis_interval"]),
                     f"{e['discounted_ess']:.1f} / {e['ess']:.1f}",

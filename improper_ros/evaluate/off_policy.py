@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.evaluate.checkpoint_candidate import candidate_probabilities
 from improper_ros.evaluate.run_data import RunData, load_run
 
 DEFAULT_SEGMENT = 50
@@ -135,8 +136,10 @@ def estimate(
 
     ``probabilities`` (T x M) are the logged pi_log,t, ``selected`` (T) the drawn
     indices, ``rewards`` (T) the rewards that followed; ``candidate`` (M) is
-    pi_c. Ticks past the last full segment are dropped, and so is any segment
-    holding a NaN row (the controller set changed mid-run).
+    pi_c, or (T x M) pi_c(. | s_t) of a contextual candidate at each logged state
+    (its estimate's ``candidate`` is then the mean over the ticks). Ticks past
+    the last full segment are dropped, and so is any segment holding a NaN row
+    (the controller set changed mid-run).
     """
     probabilities = np.asarray(probabilities, dtype=float)
     selected = np.asarray(selected, dtype=int)
@@ -144,9 +147,9 @@ def estimate(
     pi_c = np.asarray(candidate, dtype=float)
     if probabilities.ndim != 2 or len(selected) != len(probabilities) or len(rewards) != len(probabilities):
         raise ValueError("need probabilities (T x M), selected (T) and rewards (T) of the same length T")
-    if pi_c.shape != (probabilities.shape[1],):
+    if pi_c.shape not in ((probabilities.shape[1],), probabilities.shape):
         raise ValueError(f"candidate needs {probabilities.shape[1]} probabilities, got {pi_c.size}")
-    if np.any(pi_c < 0) or not np.isclose(pi_c.sum(), 1.0, atol=1e-6):
+    if np.any(pi_c < 0) or not np.allclose(pi_c.sum(axis=-1), 1.0, atol=1e-6):
         raise ValueError("candidate probabilities must be non-negative and sum to 1")
     if segment_length < 1 or not 0.0 <= gamma <= 1.0 or not 0.0 < level < 1.0:
         raise ValueError("need segment_length >= 1, gamma in [0, 1] and level in (0, 1)")
@@ -158,7 +161,10 @@ def estimate(
     usable[complete] = probabilities[complete, selected[complete]] > 0.0
     valid = _segments(usable, segment_length).all(axis=1)
     ratios = np.ones(len(selected))
-    ratios[usable] = importance_ratios(probabilities[usable], selected[usable], pi_c)
+    ratios[usable] = importance_ratios(probabilities[usable], selected[usable], pi_c if pi_c.ndim == 1 else
+                                       pi_c[usable])
+    if pi_c.ndim == 2:
+        pi_c = pi_c.mean(axis=0)  # what the report shows of a contextual candidate
     weights = np.cumprod(_segments(ratios, segment_length)[valid], axis=1)
     segment_rewards = _segments(rewards, segment_length)[valid]
     count = len(weights)
@@ -225,12 +231,17 @@ def estimate(
     )
 
 
-def estimate_run(run: RunData, candidates: Sequence[Sequence[float]], **options: Any) -> list[OffPolicyEstimate]:
-    """Estimate every candidate from a loaded run; topics of unequal length are cut to the shortest."""
+def estimate_run(run: RunData, candidates: Sequence[Sequence[float]], checkpoints: Sequence[Path | str] = (),
+                 **options: Any) -> list[OffPolicyEstimate]:
+    """Estimate every candidate, then every checkpoint's policy, from a loaded run; topics of unequal
+    length are cut to the shortest (the states too, for a checkpoint)."""
     ticks = min(len(run.probabilities), len(run.selected), len(run.rewards))
+    if checkpoints:
+        ticks = min(ticks, len(run.state_positions))
+    policies = [candidate_probabilities(path, run.controllers, run.state_positions[:ticks]) for path in checkpoints]
     return [
         estimate(run.probabilities[:ticks], run.selected[:ticks], run.rewards[:ticks], candidate, **options)
-        for candidate in candidates
+        for candidate in [*candidates, *policies]
     ]
 
 
@@ -239,9 +250,11 @@ def estimate_bag(
     candidates: Sequence[Sequence[float]],
     namespace: str | None = None,
     progress: bool = True,
+    checkpoints: Sequence[Path | str] = (),
     **options: Any,
 ) -> dict[str, Any]:
-    """Load ``bag`` and estimate every candidate; the JSON-ready result of ``evaluate --candidate``."""
+    """Load ``bag`` and estimate every candidate and checkpoint (``evaluate --candidate``,
+    ``--candidate-checkpoint``); the JSON-ready result, each estimate labelled."""
     run = load_run(bag, namespace=namespace, progress=progress)
     if run.probabilities.size == 0 or len(run.selected) == 0 or len(run.rewards) == 0:
         missing = [t for t, a in (("mixer/probabilities", run.probabilities), ("mixer/selected", run.selected),
@@ -251,5 +264,8 @@ def estimate_bag(
         "controllers": run.controllers,
         "ticks": int(min(len(run.probabilities), len(run.selected), len(run.rewards))),
         "damage": run.damage,
-        "estimates": [e.as_dict() for e in estimate_run(run, candidates, **options)],
+        "estimates": [{**e.as_dict(), "label": label} for e, label in zip(
+            estimate_run(run, candidates, checkpoints, **options),
+            [" ".join(f"{p:g}" for p in c) for c in candidates] + [f"checkpoint {p}" for p in checkpoints],
+            strict=True)],
     }

@@ -22,7 +22,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from improper_ros.experiments.paper import contextual  # noqa: E402
 
-PATH_START = [1.0] * 5  # theta_0 = (1, ..., 1): uniform over the five controllers in every state
+# pi(MER) = 0.975 in every state, the rest on the others: the contextual learner starts next to the best
+# stationary mixture (from uniform it built queues to the buffer on 1 of 2 seeds in 300,000 slots)
+PATH_START = [0.0, 4.0, -2.0, -2.0, -2.0]
 
 
 def main() -> int:
@@ -30,7 +32,7 @@ def main() -> int:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--steps", type=int, default=100_000)
     parser.add_argument("--path-seeds", type=int, default=10)
-    parser.add_argument("--path-steps", type=int, default=300_000)
+    parser.add_argument("--path-steps", type=int, default=100_000)
     parser.add_argument("--chain-steps", type=int, default=50_000)
     parser.add_argument("--json", type=Path, default=None)
     args = parser.parse_args()

@@ -6,6 +6,14 @@ stationary mixture. The score of a softmax of linear logits is
 psi(s, m) = grad_Theta log pi_Theta(m | s) = (e_m - pi_Theta(. | s)) (x) f(s),
 the stationary score e_m - pi scaled by every feature; the NAC Fisher
 F = (1/B) sum psi psi^T is then over the M * d coordinates, with the same lambda.
+
+Every add-on of core.acil_addons applies unchanged, none needs excluding: nlms and quadratic act on
+the critic, which a contextual policy leaves as it is; td_standardise rescales the TD errors, whatever
+multiplies them; whole_cycle scores the critic phase's rows, drawn from the same Theta_t, with their own
+states; kesten keeps one sign-agreement gain per coordinate of Theta (M * d gains) and trust_region
+bounds each of Theta's M * d coordinates per step, so both act per weight as they do on theta.
+What does not apply is a learner: SPGE and EXP3 (and the fixed mixture) stay stationary and refuse a
+contextual policy (core.learners.refuse_contextual).
 """
 
 from __future__ import annotations

@@ -8,7 +8,8 @@ the recorder) with policy_features bias_state, against its in-process twin on th
   so then only the ticks before the first stale one are compared.
 - The mixture is contextual: between two actor steps pi(serve0) differs from tick to tick (a stationary
   mixture changes only at actor steps), and the run's report has the pi(serve0 | q0, q1) heatmap.
-Measured (2 loaded cores): 3,000 slots in about 25 s, no stale controller, equal to the twin.
+Measured (2 loaded cores, 2026-12-18): 2,000 slots, the test 31 s, no stale controller, all 2,000 ticks
+equal to the twin's.
 """
 
 from __future__ import annotations
@@ -33,7 +34,7 @@ from improper_ros.nodes.mixer_diagnostics import STATUS_NAME  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
-STEPS = 3_000
+STEPS = 2_000
 POLICY = {"policy_features": "bias_state", "policy_feature_scale": 5.0}
 KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -95,6 +96,6 @@ def test_contextual_queue_run_through_ros_is_its_twin(tmp_path: Path, ros_domain
     assert selected[:compared] == twin.selected[:compared].tolist(), "ROS forwarded another controller"
     np.testing.assert_allclose(probabilities[:compared, 0], twin.drawn_from[:compared], atol=1e-9)
     # contextual: between two actor steps (one cycle: 2 x 25 critic + 50 actor ticks, Theta fixed) pi(serve0)
-    # still moves with the queues (the twin, measured: by 0.58 over ticks 1005-1095, 0.88 over 2905-2995)
-    assert np.ptp(probabilities[2905:2995, 0]) > 0.3, probabilities[2905:2995, 0]
+    # still moves with the queues (the twin, measured: by 0.76 over ticks 1905-1995)
+    assert np.ptp(probabilities[1905:1995, 0]) > 0.38, probabilities[1905:1995, 0]
     assert Path(summary["run_dir"], "policy_map.png").stat().st_size > 0

@@ -61,6 +61,8 @@ CASES = [
     ("mixer_node", ["-p", "policy_features:=bogus"], ["policy_features", "bogus", "bias_state, bias_quadratic"]),
     ("mixer_node", ["-p", "controllers:=[a, b]", "-p", "algorithm:=spge", "-p", "policy_features:=bias_state"],
      ["policy_features", "spge learns a stationary mixture only"]),
+    ("mixer_node", ["-p", "controllers:=[a, b]", "-p", "state_size:=2", "-p", "policy_features:=fields:5"],
+     ["policy_features", "names field 5, but the state has 2"]),
     ("queue_sim_node", ["-p", "network:=bogus"], ["network", "'bogus'", "two_queue, path4"]),
     ("queue_sim_node", ["-p", "rates:=[1.5, 0.4]"], ["rates", "1.5", "[0, 1]"]),
     ("queue_controller_node", ["-p", "policy:=bogus"], ["policy", "'bogus'", "lqf, max_weight, mer"]),

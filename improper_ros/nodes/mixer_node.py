@@ -368,7 +368,11 @@ class MixerNode(CheckedParameters, LifecycleNode):
         except InputRejected as error:
             self._reject("state", error)
             return
-        self._ensure_learner(state)
+        try:
+            self._ensure_learner(state)
+        except ValueError as error:  # a learner this state cannot feed (policy_features names a field beyond it)
+            self._reject("state", error)
+            return
         self.latest_state = state
         self.state_received_at = time.monotonic()
         if self.lockstep:

@@ -33,7 +33,7 @@ from improper_ros.core.acil_variants import acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
 from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner, refuse_contextual
-from improper_ros.core.policy_features import check_policy_features
+from improper_ros.core.policy_features import check_policy_features, make_policy_features
 from improper_ros.nodes.learner_parameters import (
     COUNT,
     FRACTION,
@@ -233,6 +233,8 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
         raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
     make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale
     check_policy_features(merged["policy_features"])  # ValueError naming policy_features
+    if merged["state_size"] > 0:  # the fields it names must exist
+        make_policy_features(merged["policy_features"], merged["state_size"], merged["policy_feature_scale"])
     algorithm = merged["algorithm"]
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")

@@ -19,7 +19,7 @@ class Recorder:
         self.taught: list[tuple[int, float]] = []
         self.theta = np.zeros(2)
 
-    def probabilities(self) -> np.ndarray:
+    def probabilities(self, state: np.ndarray | None = None) -> np.ndarray:
         return np.array([0.5, 0.5])
 
     def observe(self, state, controller, reward, next_state, probs_used=None, done=False, **_) -> None:

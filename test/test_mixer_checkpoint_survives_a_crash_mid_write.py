@@ -14,7 +14,14 @@ import pytest
 from improper_ros.core import checkpoint as checkpoint_module
 from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.acil_variants import build_acil
-from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, set_aside
+from improper_ros.core.checkpoint import (
+    FORMAT_PREFIX,
+    CheckpointError,
+    NotOurCheckpoint,
+    load_checkpoint,
+    save_checkpoint,
+    set_aside,
+)
 from improper_ros.core.mixer_core import MixerCore
 
 
@@ -56,12 +63,19 @@ def test_unserialisable_payload_leaves_no_file(tmp_path: Path) -> None:
 
 def test_damaged_checkpoint_is_reported_and_set_aside(tmp_path: Path) -> None:
     path = tmp_path / "mixer.json"
-    path.write_bytes(b'{"theta": [1.0, \xff')
-    with pytest.raises(CheckpointError):
+    path.write_bytes(FORMAT_PREFIX + b', "theta": [1.0, \xff')
+    with pytest.raises(CheckpointError, match="not UTF-8"):
         load_checkpoint(path)
     aside = set_aside(path)
-    assert not path.exists() and aside.read_bytes().startswith(b'{"theta"')
+    assert not path.exists() and aside.read_bytes().startswith(FORMAT_PREFIX)
     assert load_checkpoint(path) is None
+
+
+def test_a_damaged_file_without_the_format_marker_is_not_ours(tmp_path: Path) -> None:
+    path = tmp_path / "mixer.json"
+    path.write_bytes(b'{"theta": [1.0, \xff')
+    with pytest.raises(NotOurCheckpoint, match="not a checkpoint the mixer wrote"):
+        load_checkpoint(path)
 
 
 def _learning_core(seed: int = 3) -> MixerCore:

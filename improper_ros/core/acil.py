@@ -50,6 +50,7 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.acil_addons import Addon
+from improper_ros.core.checkpoint_schema import check_acil_state
 from improper_ros.core.features import FEATURE_KINDS, feature_dim, make_features
 from improper_ros.core.mixture import softmax
 from improper_ros.core.rows import decode_rows, encode_rows
@@ -311,6 +312,7 @@ class ACIL:
         ))
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_acil_state(state, None)  # every field, before anything changes; the sizes below
         try:
             restored = ACILState(**state)
         except TypeError as error:
@@ -321,6 +323,7 @@ class ACIL:
                    if theirs.get(key) != value]
         if differs:
             raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        check_acil_state(state, self.num_controllers, self.state_dim, self.w.size)
         self._theta = np.asarray(restored.theta, dtype=float)
         self._probs = softmax(self._theta)
         self.w = np.asarray(restored.w, dtype=float)

@@ -12,6 +12,7 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.core.checkpoint_schema import check_exp3_state, check_fixed_state
 from improper_ros.core.learner import WithoutCritic
 from improper_ros.core.mixture import softmax
 
@@ -58,6 +59,7 @@ class FixedMixture(WithoutCritic):
         return {"probabilities": self._probs.tolist(), "steps": self.steps}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_fixed_state(state, self._probs.size)
         try:
             probs, steps = state["probabilities"], int(state["steps"])
         except (KeyError, TypeError, ValueError) as error:
@@ -119,6 +121,7 @@ class Exp3(WithoutCritic):
         return asdict(Exp3State(self.log_weights.tolist(), self.steps)) | {"low": self._low, "high": self._high}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_exp3_state(state, self.num_controllers)
         try:
             weights = np.asarray(state["log_weights"], dtype=float)
             steps, low, high = int(state["steps"]), float(state["low"]), float(state["high"])

@@ -3,20 +3,40 @@
 A crash at any point leaves either the old checkpoint or the new one, never a
 torn file: the payload only ever reaches the real name by an atomic rename of
 a complete, fsynced file. Temporary files a crash left behind are never read
-and are removed by the next save. A file that does not parse (damaged by
-something else) is reported and moved aside, not silently overwritten.
+and are removed by the next save.
+
+Every checkpoint starts with the bytes of FORMAT_PREFIX (`{"format": "improper_ros/checkpoint/1"`),
+which is how a file is recognised as ours even when it is damaged after them. Only ours may be moved
+aside (set_aside) or replaced; a path holding anything else (a folder, a fifo, a user's file) is
+NotOurCheckpoint, and the mixer refuses to start on it. Files written before the marker existed
+count as ours when they parse to an object with the mixer's fields. A file of ours that cannot be
+used (not UTF-8, not JSON, nested deeper than the parser recurses, larger than MAX_BYTES) is
+CheckpointError, so it can be moved aside and the mixer start fresh.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import stat
 from pathlib import Path
 from typing import Any
 
+FORMAT = "improper_ros/checkpoint/1"
+FORMAT_PREFIX = json.dumps({"format": FORMAT})[:-1].encode()
+# 256 MiB: far above a mixer's state (a whole_cycle batch of 10^5 rows is ~20 MB of JSON), and it
+# bounds what a start-up reads into memory
+MAX_BYTES = 256 * 2**20
+# what a checkpoint from before the format marker holds (core.mixer_core.MixerCore.checkpoint)
+_LEGACY_FIELDS = {"controllers", "algorithm", "learner", "rng", "tick", "ticks"}
+
 
 class CheckpointError(Exception):
-    """A checkpoint exists but cannot be used."""
+    """A checkpoint of ours exists but cannot be used."""
+
+
+class NotOurCheckpoint(ValueError):
+    """The path holds something the mixer did not write: never moved, renamed or overwritten."""
 
 
 def _tmp_prefix(target: Path) -> str:
@@ -28,7 +48,7 @@ def save_checkpoint(path: str | os.PathLike, payload: dict[str, Any]) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f"{_tmp_prefix(target)}{os.getpid()}")
     # serialise first: a payload that cannot be written must not leave a half file
-    text = json.dumps(payload)
+    text = json.dumps({"format": FORMAT, **payload})
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
         f.flush()
@@ -44,18 +64,67 @@ def save_checkpoint(path: str | os.PathLike, payload: dict[str, Any]) -> None:
         leftover.unlink(missing_ok=True)
 
 
-def load_checkpoint(path: str | os.PathLike) -> dict[str, Any] | None:
-    """The saved payload, None if there is none, CheckpointError if it is unreadable."""
-    target = Path(path)
-    if not target.exists():
-        return None
+def foreign_path_problem(path: str | os.PathLike) -> str | None:
+    """Why `path` cannot be a checkpoint of ours without reading it (None: absent or a regular file)."""
     try:
-        with open(target, encoding="utf-8") as f:
-            payload = json.load(f)
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise CheckpointError(f"checkpoint {target} is unreadable: {error}") from error
-    if not isinstance(payload, dict):
-        raise CheckpointError(f"checkpoint {target} does not hold an object")
+        mode = os.stat(path).st_mode
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        return f"cannot be read ({error.strerror})"
+    if stat.S_ISDIR(mode):
+        return "is a directory"
+    if not stat.S_ISREG(mode):
+        return "is not a regular file"
+    return None
+
+
+def _parse(data: bytes) -> Any:
+    try:
+        return json.loads(data.decode("utf-8"))
+    except UnicodeDecodeError as error:
+        raise CheckpointError(f"is not UTF-8 ({error.reason} at byte {error.start})") from None
+    except RecursionError:
+        raise CheckpointError("is nested too deeply to parse") from None
+    except ValueError as error:  # JSONDecodeError, and ints longer than Python converts
+        raise CheckpointError(f"is not JSON ({error})") from None
+
+
+def load_checkpoint(path: str | os.PathLike) -> dict[str, Any] | None:
+    """The saved payload (without its format field), None if there is none.
+
+    NotOurCheckpoint for a path holding anything the mixer did not write, CheckpointError (the file is
+    ours and may be moved aside) for one that cannot be read. The content is checked by
+    core.checkpoint_schema.
+    """
+    target = Path(path)
+    problem = foreign_path_problem(target)
+    if problem is not None:
+        raise NotOurCheckpoint(problem)
+    try:
+        with open(target, "rb") as f:
+            data = f.read(MAX_BYTES + 1)
+    except FileNotFoundError:
+        return None
+    except OSError as error:
+        raise NotOurCheckpoint(f"cannot be read ({error.strerror})") from None
+    ours = data.startswith(FORMAT_PREFIX)
+    if len(data) > MAX_BYTES:
+        if ours:
+            raise CheckpointError(f"is larger than {MAX_BYTES} bytes")
+        raise NotOurCheckpoint("is not a checkpoint the mixer wrote (larger than any checkpoint)")
+    try:
+        payload = _parse(data)
+    except CheckpointError:
+        if ours:
+            raise
+        raise NotOurCheckpoint("is not a checkpoint the mixer wrote (not a JSON object)") from None
+    legacy = isinstance(payload, dict) and "format" not in payload and payload.keys() >= _LEGACY_FIELDS
+    if not (ours or legacy):
+        raise NotOurCheckpoint(f"is not a checkpoint the mixer wrote (it does not start with {FORMAT_PREFIX.decode()})")
+    if not isinstance(payload, dict) or payload.get("format", FORMAT) != FORMAT:
+        raise CheckpointError("does not hold a checkpoint object")
+    payload.pop("format", None)
     return payload
 
 

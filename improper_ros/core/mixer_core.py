@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.arbitration import Hold
+from improper_ros.core.checkpoint_schema import check_mixer_checkpoint
 from improper_ros.core.decision_chain import DecisionChain
 from improper_ros.core.learner import Learner
 from improper_ros.core.mixture import restricted_probabilities, sample
@@ -460,20 +461,12 @@ class MixerCore:
         }
 
     def restore(self, payload: Mapping[str, Any], algorithm: str) -> None:
-        """Restore checkpoint(); ValueError saying why (and nothing changed) when it is another mixer's."""
-        if payload.get("controllers") != self.controllers:
-            raise ValueError(f"checkpoint is for controllers {payload.get('controllers')}, not {self.controllers}")
-        if payload.get("algorithm") != algorithm:
-            raise ValueError(f"checkpoint is for algorithm {payload.get('algorithm')!r}, this mixer runs {algorithm!r}")
+        """Restore checkpoint(); ValueError saying why (and nothing changed) when it is another mixer's or invalid."""
+        check_mixer_checkpoint(payload, self.controllers, algorithm)
         if self.learner is None:
             raise RuntimeError("set_learner() before restore()")
-        try:
-            rng = np.random.default_rng()
-            rng.bit_generator.state = payload["rng"]
-            tick, ticks = int(payload["tick"]), int(payload["ticks"])
-            learner = payload["learner"]
-        except (KeyError, TypeError, ValueError) as error:
-            raise ValueError(f"checkpoint is incomplete: {error!r}") from error
-        self.learner.load_state_dict(learner)  # ValueError (nothing changed) for another learner's state
+        rng = np.random.default_rng()
+        rng.bit_generator.state = payload["rng"]
+        self.learner.load_state_dict(payload["learner"])  # ValueError (nothing changed) for another learner's state
         self.rng = rng
-        self.tick, self.counters.ticks = tick, ticks
+        self.tick, self.counters.ticks = payload["tick"], payload["ticks"]

@@ -46,13 +46,17 @@ def sample(probs: np.ndarray, uniform: float) -> int:
     """Index m with P(m) = probs[m], from one uniform draw in [0, 1).
 
     Taking the uniform as an argument keeps the caller's RNG the only source of
-    randomness, so a checkpointed RNG state replays the same choices.
+    randomness, so a checkpointed RNG state replays the same choices. ValueError for a NaN, negative
+    or infinite entry (a NaN theta's softmax): every comparison with NaN is false, and the loop
+    would otherwise pick the last controller forever.
     """
     cumulative = 0.0
     last = 0
     for index, p in enumerate(probs):
-        if p <= 0.0:
-            continue
+        if not 0.0 < p < float("inf"):
+            if p == 0.0:
+                continue
+            raise ValueError(f"cannot sample from probabilities {list(map(float, probs))}")
         cumulative += p
         last = index
         if uniform < cumulative:

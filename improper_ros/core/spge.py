@@ -35,6 +35,7 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.core.checkpoint_schema import check_spge_state
 from improper_ros.core.learner import WithoutCritic
 from improper_ros.core.mixture import softmax
 
@@ -250,6 +251,7 @@ class SPGE(WithoutCritic):
         return asdict(self.state)
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_spge_state(state, self.num_controllers)  # every field, before anything changes
         try:
             restored = SPGEState(**state)
         except TypeError as error:

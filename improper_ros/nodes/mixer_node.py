@@ -39,13 +39,14 @@ from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL
 from improper_ros.core.acil_variants import reconfigure
-from improper_ros.core.checkpoint import CheckpointError, load_checkpoint, save_checkpoint, set_aside
+from improper_ros.core.checkpoint import save_checkpoint
 from improper_ros.core.decision_chain import decision_discount
 from improper_ros.core.learners import make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore
 from improper_ros.core.mixture import softmax
 from improper_ros.nodes.arbitration_parameters import declare_arbitration_parameters
 from improper_ros.nodes.checked_parameters import CheckedParameters
+from improper_ros.nodes.checkpoint_restore import move_aside, read_checkpoint_or_start_fresh
 from improper_ros.nodes.command_output import converter, output_type_name, zero_command
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.learner_parameters import ONE_TRAJECTORY, deviations_line
@@ -356,9 +357,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.get_logger().info(f"restored learning from {path} at tick {self.core.tick}")
             except ValueError as error:
                 # the old file is kept aside: the next save must not destroy another mixer's learning
-                aside = set_aside(path, "mismatch")
-                self.get_logger().warn(f"checkpoint {path} does not fit this mixer: {error}; starting from "
-                                       f"scratch, the file is kept as {aside}")
+                move_aside(path, f"does not fit this mixer: {error}", self.get_logger(), mismatch=True)
         self._publish_mixture()
 
     def _on_state(self, msg: Any) -> None:
@@ -479,12 +478,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
         path = self._p("checkpoint_path")
         if not path:
             return None
-        try:
-            return load_checkpoint(path)
-        except CheckpointError as error:
-            aside = set_aside(path)
-            self.get_logger().error(f"{error}; starting from scratch, the file is kept as {aside}")
-            return None
+        controllers = self.controllers if self.core is not None else None
+        return read_checkpoint_or_start_fresh(path, controllers, self._p("algorithm"), self.get_logger())
 
     def save_checkpoint(self) -> bool:
         path = self._p("checkpoint_path")

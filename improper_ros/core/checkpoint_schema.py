@@ -1,0 +1,221 @@
+"""The complete check of a checkpoint's content, done before any of it is used.
+
+A checkpoint is JSON, so anything can be in it: a row of the wrong type, theta of the wrong length,
+NaN theta, `tick: Infinity`, strings where numbers belong. Every field is checked here for its
+type, its length, its finiteness and its range; a learner's load_state_dict calls its check first,
+so a checkpoint that fails changes nothing. The mixer checks the whole file at start-up (state_dim
+unknown yet: rows need only agree with each other) and the learner checks again, with its own sizes,
+when the first state builds it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping
+from typing import Any
+
+import numpy as np
+
+from improper_ros.core.acil_addons import ADDON_NAMES
+
+ACIL_PHASES = ("critic", "actor")
+
+
+class CheckpointInvalid(ValueError):
+    """A checkpoint's content is not what a mixer writes; str() says which field and why."""
+
+
+class CheckpointMismatch(ValueError):
+    """A valid checkpoint of another mixer (other controllers, algorithm or sizes)."""
+
+
+def _shown(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else f"{text[:37]}..."
+
+
+def _fail(where: str, expected: str, value: Any) -> CheckpointInvalid:
+    return CheckpointInvalid(f"{where} must be {expected}, got {_shown(value)}")
+
+
+def check_int(value: Any, where: str, low: int = 0, high: int | None = None) -> int:
+    """JSON ints only (a float tick, True or Infinity is not an int)."""
+    if type(value) is not int or value < low or (high is not None and value > high):
+        bound = f"in {low}..{high}" if high is not None else f">= {low}"
+        raise _fail(where, f"an integer {bound}", value)
+    return value
+
+
+def check_float(value: Any, where: str, low: float = -math.inf) -> float:
+    if type(value) not in (int, float) or not math.isfinite(value) or value < low:
+        raise _fail(where, "a finite number" + (f" >= {low}" if low > -math.inf else ""), value)
+    return float(value)
+
+
+def check_floats(value: Any, where: str, length: int | None = None) -> list[float]:
+    """A list of finite numbers (of `length` when given)."""
+    if not isinstance(value, list) or (length is not None and len(value) != length):
+        raise _fail(where, "a list" + (f" of {length} finite numbers" if length is not None else ""), value)
+    for i, item in enumerate(value):
+        check_float(item, f"{where}[{i}]")
+    return value
+
+
+def check_rng_state(value: Any, where: str) -> None:
+    """A numpy bit generator state, tried on a throwaway generator."""
+    if not isinstance(value, dict):
+        raise _fail(where, "a numpy bit generator state (an object)", value)
+    try:
+        np.random.default_rng().bit_generator.state = value
+    except (TypeError, ValueError, KeyError, OverflowError) as error:
+        raise CheckpointInvalid(f"{where} is not a PCG64 state ({error})") from None
+
+
+def check_rows(value: Any, where: str, num_controllers: int, state_dim: int | None) -> None:
+    """Transitions as rows.encode_rows writes them: [s, m, r, s', p or null, done]; s and s' of one size."""
+    if not isinstance(value, list):
+        raise _fail(where, "a list of rows", value)
+    size = state_dim
+    for i, row in enumerate(value):
+        at = f"{where}[{i}]"
+        if not isinstance(row, list) or len(row) != 6:
+            raise _fail(at, "a row [s, m, r, s', p, done]", row)
+        s, m, r, s2, p, done = row
+        size = len(s) if size is None and isinstance(s, list) else size
+        check_floats(s, f"{at}.s", size)
+        check_int(m, f"{at}.m", 0, num_controllers - 1)
+        check_float(r, f"{at}.r")
+        check_floats(s2, f"{at}.s'", size)
+        if p is not None:
+            check_floats(p, f"{at}.p", num_controllers)
+        if type(done) is not bool:
+            raise _fail(f"{at}.done", "true or false", done)
+
+
+def _check_object(value: Any, where: str, required: tuple[str, ...], optional: tuple[str, ...] = ()) -> dict:
+    if not isinstance(value, dict):
+        raise _fail(where, "an object", value)
+    missing = [key for key in required if key not in value]
+    unknown = sorted(set(value) - set(required) - set(optional))
+    if missing:
+        raise CheckpointInvalid(f"{where} lacks {', '.join(missing)}")
+    if unknown:
+        raise CheckpointInvalid(f"{where} has unknown fields {_shown(unknown)}")
+    return value
+
+
+def check_acil_state(state: Any, num_controllers: int | None, state_dim: int | None = None,
+                     critic_size: int | None = None) -> None:
+    """ACIL.state_dict(): theta and output_theta of M, w of the critic's size, rows, addons, counters.
+
+    A size given as None is the file's own (M: theta's length; the critic: the fingerprint's), so
+    a file can be checked for consistency before the learner it must fit is known.
+    """
+    fields = ("theta", "w", "phase", "critic_iteration", "rows", "steps", "actor_updates", "critic_resets",
+              "last_td_scale", "output_theta", "output_rng", "addons", "fingerprint")
+    state = _check_object(state, "learner", fields[:2], fields[2:])
+    num_controllers = len(check_floats(state["theta"], "learner.theta", num_controllers))
+    fingerprint = state.get("fingerprint", {})
+    if not isinstance(fingerprint, dict):
+        raise _fail("learner.fingerprint", "an object", fingerprint)
+    declared = fingerprint.get("critic")
+    if critic_size is None and type(declared) is int:
+        critic_size = declared
+    check_floats(state["w"], "learner.w", critic_size)
+    if state.get("phase", "critic") not in ACIL_PHASES:
+        raise _fail("learner.phase", f"one of {ACIL_PHASES}", state["phase"])
+    for counter in ("critic_iteration", "steps", "actor_updates", "critic_resets"):
+        check_int(state.get(counter, 0), f"learner.{counter}")
+    check_float(state.get("last_td_scale", 0.0), "learner.last_td_scale", low=0.0)
+    check_rows(state.get("rows", []), "learner.rows", num_controllers, state_dim)
+    if state.get("output_theta"):
+        check_floats(state["output_theta"], "learner.output_theta", num_controllers)
+    elif state.get("output_theta", []) != []:
+        raise _fail("learner.output_theta", f"a list of {num_controllers} finite numbers", state["output_theta"])
+    if state.get("output_rng"):
+        check_rng_state(state["output_rng"], "learner.output_rng")
+    addons = _check_object(state.get("addons", {}), "learner.addons", (), ADDON_NAMES)
+    for name in set(addons) - {"whole_cycle", "kesten"}:
+        if addons[name] != {}:
+            raise _fail(f"learner.addons.{name}", "{} (the add-on keeps no state)", addons[name])
+    if "whole_cycle" in addons:
+        rows = _check_object(addons["whole_cycle"], "learner.addons.whole_cycle", (), ("rows",))
+        check_rows(rows.get("rows", []), "learner.addons.whole_cycle.rows", num_controllers, state_dim)
+    if "kesten" in addons:
+        kesten = _check_object(addons["kesten"], "learner.addons.kesten", (), ("gain", "last_step"))
+        if kesten.get("gain"):
+            check_floats(kesten["gain"], "learner.addons.kesten.gain", num_controllers)
+            check_floats(kesten.get("last_step"), "learner.addons.kesten.last_step", num_controllers)
+
+
+def check_spge_state(state: Any, num_controllers: int) -> None:
+    """SPGE.state_dict(): theta of M, the plan's directions of M each, the estimate in progress."""
+    fields = ("theta", "plan", "run", "sign", "rollout", "rollout_return", "rollout_steps", "returns",
+              "run_means", "plus_mean", "updates", "rollouts_done", "steps", "rng")
+    state = _check_object(state, "learner", fields[:2], fields[2:])
+    check_floats(state["theta"], "learner.theta", num_controllers)
+    if not isinstance(state["plan"], list):
+        raise _fail("learner.plan", "a list of directions", state["plan"])
+    for i, direction in enumerate(state["plan"]):
+        check_floats(direction, f"learner.plan[{i}]", num_controllers)
+    if state.get("sign", 1) not in (1, -1) or type(state.get("sign", 1)) is not int:
+        raise _fail("learner.sign", "1 or -1", state["sign"])
+    for counter in ("run", "rollout", "rollout_steps", "updates", "rollouts_done", "steps"):
+        check_int(state.get(counter, 0), f"learner.{counter}")
+    check_float(state.get("rollout_return", 0.0), "learner.rollout_return")
+    check_float(state.get("plus_mean", 0.0), "learner.plus_mean")
+    check_floats(state.get("returns", []), "learner.returns")
+    check_floats(state.get("run_means", []), "learner.run_means")
+    if state.get("rng"):
+        check_rng_state(state["rng"], "learner.rng")
+
+
+def check_exp3_state(state: Any, num_controllers: int) -> None:
+    """Exp3.state_dict(): log-weights of M; the reward range seen (+-Infinity before the first reward)."""
+    state = _check_object(state, "learner", ("log_weights", "steps", "low", "high"))
+    check_floats(state["log_weights"], "learner.log_weights", num_controllers)
+    check_int(state["steps"], "learner.steps")
+    for bound, empty in (("low", math.inf), ("high", -math.inf)):
+        value = state[bound]
+        if value != empty:
+            check_float(value, f"learner.{bound}")
+
+
+def check_fixed_state(state: Any, num_controllers: int) -> None:
+    """FixedMixture.state_dict(): a probability vector of M and a step count."""
+    state = _check_object(state, "learner", ("probabilities", "steps"))
+    probabilities = check_floats(state["probabilities"], "learner.probabilities", num_controllers)
+    if min(probabilities, default=0.0) < 0 or abs(sum(probabilities) - 1.0) > 1e-6:
+        raise _fail("learner.probabilities", "non-negative and summing to 1", probabilities)
+    check_int(state["steps"], "learner.steps")
+
+
+LEARNER_CHECKS: Mapping[str, Callable[[Any, int], None]] = {
+    "nac": check_acil_state, "ac": check_acil_state, "spge": check_spge_state,
+    "exp3": check_exp3_state, "fixed": check_fixed_state,
+}
+MIXER_FIELDS = ("controllers", "algorithm", "learner", "rng", "tick", "ticks")
+
+
+def check_mixer_checkpoint(payload: Any, controllers: list[str], algorithm: str) -> None:
+    """The whole of a mixer checkpoint (MixerCore.checkpoint() plus saved_at) as load_checkpoint returns it.
+
+    CheckpointMismatch when it is valid but another mixer's, CheckpointInvalid when any field is wrong.
+    """
+    payload = _check_object(payload, "checkpoint", MIXER_FIELDS, ("saved_at",))
+    names = payload["controllers"]
+    if not isinstance(names, list) or not all(isinstance(name, str) for name in names):
+        raise _fail("controllers", "a list of names", names)
+    if not isinstance(payload["algorithm"], str):
+        raise _fail("algorithm", "a string", payload["algorithm"])
+    check_int(payload["tick"], "tick")
+    check_int(payload["ticks"], "ticks")
+    if "saved_at" in payload:
+        check_float(payload["saved_at"], "saved_at", low=0.0)
+    check_rng_state(payload["rng"], "rng")
+    if names != controllers:
+        raise CheckpointMismatch(f"checkpoint is for controllers {_shown(names)}, not {controllers}")
+    if payload["algorithm"] != algorithm:
+        raise CheckpointMismatch(f"checkpoint is for algorithm {payload['algorithm']!r}, this mixer runs "
+                                 f"{algorithm!r}")
+    LEARNER_CHECKS[algorithm](payload["learner"], len(controllers))

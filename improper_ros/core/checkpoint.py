@@ -103,13 +103,15 @@ def load_checkpoint(path: str | os.PathLike) -> dict[str, Any] | None:
         raise NotOurCheckpoint(problem)
     try:
         with open(target, "rb") as f:
-            data = f.read(MAX_BYTES + 1)
+            # the size from the open file: a huge one is judged by its first bytes, never read whole
+            too_large = os.fstat(f.fileno()).st_size > MAX_BYTES
+            data = f.read(len(FORMAT_PREFIX) if too_large else MAX_BYTES)
     except FileNotFoundError:
         return None
     except OSError as error:
         raise NotOurCheckpoint(f"cannot be read ({error.strerror})") from None
     ours = data.startswith(FORMAT_PREFIX)
-    if len(data) > MAX_BYTES:
+    if too_large:
         if ours:
             raise CheckpointError(f"is larger than {MAX_BYTES} bytes")
         raise NotOurCheckpoint("is not a checkpoint the mixer wrote (larger than any checkpoint)")

@@ -208,7 +208,7 @@ def check_mixer_checkpoint(payload: Any, controllers: list[str], algorithm: str)
         raise _fail("controllers", "a list of names", names)
     if not isinstance(payload["algorithm"], str):
         raise _fail("algorithm", "a string", payload["algorithm"])
-    check_int(payload["tick"], "tick")
+    check_int(payload["tick"], "tick", low=-1)  # -1: saved before the first tick
     check_int(payload["ticks"], "ticks")
     if "saved_at" in payload:
         check_float(payload["saved_at"], "saved_at", low=0.0)

@@ -50,13 +50,14 @@ def sample(probs: np.ndarray, uniform: float) -> int:
     or infinite entry (a NaN theta's softmax): every comparison with NaN is false, and the loop
     would otherwise pick the last controller forever.
     """
+    values = np.asarray(probs, dtype=float)
+    if not ((values >= 0.0).all() and np.isfinite(values.sum())):  # NaN fails every comparison
+        raise ValueError(f"cannot sample from probabilities {values.tolist()}")
     cumulative = 0.0
     last = 0
     for index, p in enumerate(probs):
-        if not 0.0 < p < float("inf"):
-            if p == 0.0:
-                continue
-            raise ValueError(f"cannot sample from probabilities {list(map(float, probs))}")
+        if p <= 0.0:
+            continue
         cumulative += p
         last = index
         if uniform < cumulative:

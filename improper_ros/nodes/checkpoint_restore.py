@@ -40,9 +40,10 @@ def read_checkpoint_or_start_fresh(path: str, controllers: list[str] | None, alg
         if payload is None or controllers is None:
             return None
         check_mixer_checkpoint(payload, controllers, algorithm)
+        logger.info(f"checkpoint {path} is valid; it is restored when the first state arrives")
         return payload
     except NotOurCheckpoint as error:
-        raise StartupParameterError("mixer", "checkpoint_path", path, ALLOWED, f"{path} {error}") from None
+        raise StartupParameterError("mixer", "checkpoint_path", path, ALLOWED, str(error)) from None
     except CheckpointMismatch as error:
         move_aside(path, f"does not fit this mixer: {error}", logger, mismatch=True)
     except (CheckpointError, ValueError) as error:

@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from improper_ros.bag.errors import BagError
+from improper_ros.bag.metadata import inside, read_metadata
 
 STORAGE_BY_SUFFIX = {".mcap": "mcap", ".db3": "sqlite3"}
 
@@ -64,36 +65,20 @@ def _qos_text(value: object) -> str:
 
 
 def _from_metadata(folder: Path) -> BagLayout:
-    metadata_path = folder / "metadata.yaml"
-    try:
-        document = yaml.safe_load(metadata_path.read_text(encoding="utf-8"))
-        info = document["rosbag2_bagfile_information"]
-    except (OSError, yaml.YAMLError, KeyError, TypeError) as error:
-        raise BagError(metadata_path, f"unreadable metadata.yaml ({error})") from None
-    names = info.get("relative_file_paths") or [f["path"] for f in info.get("files") or []]
-    files = [folder / name for name in names]
-    missing = [f for f in files if not f.exists()]
+    metadata = read_metadata(folder)
+    missing = [f for f in metadata.files if not f.exists()]
     if missing:
         raise BagError(missing[0], "storage file listed in metadata.yaml is missing")
-    if info.get("compression_mode"):
-        raise BagError(
-            folder, f"compressed bags ({info.get('compression_format')}) are not supported"
-        )
-    topics = tuple(
-        TopicInfo(
-            name=entry["topic_metadata"]["name"],
-            msgtype=entry["topic_metadata"]["type"],
-            offered_qos_profiles=_qos_text(entry["topic_metadata"].get("offered_qos_profiles")),
-        )
-        for entry in info.get("topics_with_message_count") or []
-    )
+    if metadata.compression_mode:
+        raise BagError(folder, f"compressed bags ({metadata.compression_format}) are not supported")
+    topics = tuple(TopicInfo(t.name, t.msgtype, _qos_text(t.qos)) for t in metadata.topics)
     return BagLayout(
         path=folder,
-        storage=_storage_of(files, info.get("storage_identifier"), folder),
-        files=tuple(files),
+        storage=_storage_of(list(metadata.files), metadata.storage, folder),
+        files=metadata.files,
         topics=topics,
-        metadata_version=info.get("version"),
-        declared_message_count=info.get("message_count"),
+        metadata_version=metadata.version,
+        declared_message_count=metadata.message_count,
     )
 
 
@@ -109,7 +94,9 @@ def resolve_bag(path: Path | str) -> BagLayout:
     if (path / "metadata.yaml").exists():
         return _from_metadata(path)
     # A recorder killed before closing leaves its storage files but no metadata.yaml.
-    files = sorted((f for f in path.iterdir() if f.suffix in STORAGE_BY_SUFFIX), key=_split_order)
+    # a symlink among them may lead out of the folder: inside() refuses it
+    files = sorted((inside(path, f.name, path) for f in path.iterdir() if f.suffix in STORAGE_BY_SUFFIX),
+                   key=_split_order)
     if not files:
         raise BagError(path, "folder holds neither metadata.yaml nor .mcap/.db3 files")
     return BagLayout(path, _storage_of(files, None, path), tuple(files))

@@ -13,11 +13,12 @@ from collections.abc import Iterator
 from pathlib import Path
 
 from mcap.exceptions import EndOfFile
-from mcap.records import Channel, Footer, Message, Schema
+from mcap.records import Channel, Chunk, Footer, Message, Schema
 from mcap.stream_reader import StreamReader
 
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.layout import TopicInfo
+from improper_ros.bag.mcap_chunks import ChunkRefused, chunk_records
 from improper_ros.bag.raw import RawMessage
 
 
@@ -39,17 +40,20 @@ class McapFile:
         count = 0
         try:
             with self.file.open("rb") as stream:
-                for record in StreamReader(stream, emit_chunks=False).records:
-                    if isinstance(record, Message):
-                        topic, msgtype, definition = channels[record.channel_id]
-                        count += 1
-                        yield RawMessage(topic, msgtype, record.log_time, record.data, definition)
-                    elif isinstance(record, Schema):
-                        schemas[record.id] = record
-                    elif isinstance(record, Channel):
-                        self._add_channel(record, schemas, channels)
-                    elif isinstance(record, Footer):
+                for outer in StreamReader(stream, emit_chunks=True).records:
+                    if isinstance(outer, Footer):
                         return
+                    for record in chunk_records(outer) if isinstance(outer, Chunk) else (outer,):
+                        if isinstance(record, Message):
+                            topic, msgtype, definition = channels[record.channel_id]
+                            count += 1
+                            yield RawMessage(topic, msgtype, record.log_time, record.data, definition)
+                        elif isinstance(record, Schema):
+                            schemas[record.id] = record
+                        elif isinstance(record, Channel):
+                            self._add_channel(record, schemas, channels)
+        except ChunkRefused as error:
+            raise BagError(self.file, f"corrupt MCAP ({error})", count) from None
         except FileNotFoundError:
             raise BagError(self.file, "storage file is missing", count) from None
         except EndOfFile:

@@ -50,10 +50,14 @@ class Sqlite3File:
             for topic_id, timestamp, data in rows:
                 topic = topic_by_id.get(topic_id)
                 if topic is None:
-                    raise BagError(self.file, f"corrupt: message on unknown topic id {topic_id}")
+                    raise BagError(self.file, f"corrupt: message on unknown topic id {topic_id!r}")
+                # sqlite keeps any type in any column: bytes(10**12) of an integer `data` would be a terabyte
+                if type(timestamp) is not int or not isinstance(data, bytes):
+                    raise BagError(self.file, f"corrupt: message {count} has timestamp {type(timestamp).__name__} "
+                                              f"and data {type(data).__name__}, not integer and blob")
                 count += 1
                 definition = definitions.get(topic.msgtype)
-                yield RawMessage(topic.name, topic.msgtype, timestamp, bytes(data), definition)
+                yield RawMessage(topic.name, topic.msgtype, timestamp, data, definition)
         except BagError as error:
             raise BagError(error.path, error.problem, count) from None
         except Exception as error:  # sqlite3 raises database and decoding errors on damage
@@ -65,16 +69,19 @@ class Sqlite3File:
                 connection.close()
 
     def _read_topics(self, connection: sqlite3.Connection) -> dict[int, TopicInfo]:
+        # tables, not views: a view of a hostile file can be a query that never ends
+        tables = {name for (name,) in connection.execute("SELECT name FROM sqlite_master WHERE type='table'")}
+        if not {"topics", "messages"} <= tables:
+            raise BagError(self.file, "not a rosbag2 sqlite3 file (no topics and messages tables)")
         columns = {row[1] for row in connection.execute("PRAGMA table_info(topics)")}
-        if not columns:
-            raise BagError(self.file, "not a rosbag2 sqlite3 file (no topics table)")
         qos = "offered_qos_profiles" if "offered_qos_profiles" in columns else "''"
-        topic_by_id = {
-            topic_id: TopicInfo(name, msgtype, qos_text or "")
-            for topic_id, name, msgtype, qos_text in connection.execute(
-                f"SELECT id, name, type, {qos} FROM topics ORDER BY id"
-            )
-        }
+        topic_by_id = {}
+        for topic_id, name, msgtype, qos_text in connection.execute(
+            f"SELECT id, name, type, {qos} FROM topics ORDER BY id"
+        ):
+            if not (isinstance(name, str) and isinstance(msgtype, str) and isinstance(qos_text, str | None)):
+                raise BagError(self.file, f"corrupt: topic {topic_id!r} has a name, type or QoS that is not text")
+            topic_by_id[topic_id] = TopicInfo(name, msgtype, qos_text or "")
         for topic in topic_by_id.values():
             self.topics.setdefault(topic.name, topic)
         return topic_by_id
@@ -91,5 +98,5 @@ class Sqlite3File:
             for msgtype, encoding, text in connection.execute(
                 "SELECT topic_type, encoding, encoded_message_definition FROM message_definitions"
             )
-            if text
+            if text and all(isinstance(value, str) for value in (msgtype, encoding, text))
         }

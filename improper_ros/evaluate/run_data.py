@@ -18,6 +18,7 @@ import numpy as np
 from tqdm import tqdm
 
 from improper_ros.bag.errors import BagError
+from improper_ros.bag.layout import resolve_bag
 from improper_ros.bag.reader import bag_info, read_messages, read_raw
 
 PROBABILITIES, SELECTED, REWARD, STATE, DIAGNOSTICS = (
@@ -88,6 +89,7 @@ def _salvaged_topics(bag: Path | str) -> list[str]:
 
 def load_run(bag: Path | str, namespace: str | None = None, progress: bool = True) -> RunData:
     """Read the mixer topics of ``bag``; a damaged bag gives what was salvaged plus ``damage``."""
+    resolve_bag(bag)  # BagError: a bag that cannot be opened at all (no files, bad metadata.yaml) is no run
     run = RunData()
     try:
         info = bag_info(bag)

@@ -1,7 +1,7 @@
 """Unpack an MCAP chunk within bounds: a few hundred hostile bytes must not cost seconds or gigabytes.
 
 The mcap library decompresses a chunk to whatever size its frame declares, then walks every record
-in it, skipping unknown ones. Compressed zeros make that a bomb: 132 bytes decompress to 1 MB of
+in it, skipping unknown ones. Compressed zeros make that a bomb: 138 bytes decompress to 1 MB of
 zeros, read as 111,111 empty records of opcode 0. Here a chunk
 
 - may declare at most MAX_CHUNK_BYTES uncompressed (checked before decompressing);
@@ -10,9 +10,10 @@ zeros, read as 111,111 empty records of opcode 0. Here a chunk
 - may hold only what the MCAP spec puts in a chunk (Schema, Channel, Message records), each
   within the chunk: a zero byte is opcode 0, invalid, so compressed zeros stop at their first byte.
 
-Measured with `python bench/bag_zero_chunk.py` (a 132-byte MCAP whose chunk holds 1 MB of zeros):
-rejected in the time the mcap library needs for a few records instead of the whole walk; that
-script prints both times side by side.
+Measured side by side by `python bench/bag_zero_chunk.py --zeros 8000000 --repeats 2` on the shared
+2-core machine (load ~7): a 354-byte MCAP whose chunk holds 8 MB of zeros took 1.215 s to reject
+through the mcap library's walk and 0.0013 s here (934x); with the default 1 MB of zeros (138 bytes)
+0.166 s against 0.0005 s.
 """
 
 from __future__ import annotations

@@ -18,7 +18,8 @@ node's own main(), rclpy.init and all, in a fresh process), and a representative
 `python -m improper_ros.nodes.mixer_node` processes, as `ros2 run` starts them. Measured on the
 shared 2-core machine: 42 `python -m` starts took 107 s wall at load 11 (34 s of CPU); the 42 forked
 ones 38 s at load 12 (15 s of CPU), and 3 forked starts one after the other 3.6 s.
-test_restarting_on_a_bad_checkpoint_twice_meets_it_once restarts the node on the same path.
+test_restarting_on_a_bad_checkpoint_twice_meets_it_once restarts the node on the same path, and
+test_a_checkpoint_that_fits_only_at_the_first_state_is_set_aside_there runs a graph over DDS.
 """
 
 from __future__ import annotations
@@ -31,12 +32,15 @@ from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
 import pytest
+from checkpoint_cases import FOREIGN_CASES, MISMATCH_CASES, OURS_CASES, fingerprint, valid_checkpoint
+from mixer_dds_harness import Harness, controller, domain_for, mixer
 
-pytest.importorskip("rclpy")
-from checkpoint_cases import FOREIGN_CASES, MISMATCH_CASES, OURS_CASES, fingerprint, valid_checkpoint  # noqa: E402
-
-from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, ros_environment  # noqa: E402
+from improper_ros.core.acil_variants import build_acil
+from improper_ros.core.checkpoint import save_checkpoint
+from improper_ros.core.mixer_core import MixerCore
+from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, ros_environment
 
 pytestmark = pytest.mark.ros
 
@@ -161,3 +165,32 @@ def test_restarting_on_a_bad_checkpoint_twice_meets_it_once(tmp_path: Path, ros_
     assert all("[WARN]" not in run.log and "Traceback" not in run.log for run in runs[1:]), runs[1].log
     assert sorted(p.name for p in tmp_path.glob("mixer.json*")) == ["mixer.json.invalid-0"]
     assert fingerprint(tmp_path / "mixer.json.invalid-0") == before
+
+
+def test_a_checkpoint_that_fits_only_at_the_first_state_is_set_aside_there(tmp_path: Path) -> None:
+    """Valid at start-up, but for 2 state values where the graph sends 4: the first state's restore
+    fails inside the state callback (which once crashed the node, and every restart again); now the
+    file goes aside with a WARN, and the node learns on from theta_0 over DDS."""
+    learning = {"algorithm": "nac", "actor_batch": "10", "critic_batch": "5", "critic_iterations": "1"}
+    learner = build_acil("nac", 2, 2, {"actor_batch": 10, "critic_batch": 5, "critic_iterations": 1})
+    learner.observe(np.zeros(2), 0, 1.0, np.ones(2))
+    checkpoint = tmp_path / "mixer.json"
+    save_checkpoint(checkpoint, MixerCore(["c0", "c1"], learner, command_timeout=1.0).checkpoint("nac"))
+    before = fingerprint(checkpoint)
+    domain = domain_for(11)
+    harness = Harness(domain)
+    controllers = [controller(f"c{i}", i, domain, tmp_path) for i in range(2)]
+    node = mixer(domain, tmp_path, {**learning, "controllers": "[c0,c1]", "checkpoint_path": str(checkpoint)})
+    try:
+        harness.wait_for(lambda: harness.learning and harness.learning[-1][1]["steps"] > 20, 30.0,
+                         "the mixer learning after the first state")
+        assert node.alive()
+    finally:
+        for process in (node, *controllers):
+            process.stop()
+        harness.close()
+    log = (tmp_path / "mixer.log").read_text()
+    assert "is valid; it is restored when the first state arrives" in log, "start-up accepted the file"
+    assert "does not fit this mixer: checkpoint is for another learner" in log and "Traceback" not in log, log
+    assert fingerprint(tmp_path / "mixer.json.mismatch-0") == before
+    assert json.loads(checkpoint.read_text())["learner"]["steps"] > 20, "the fresh learning was saved on stop"

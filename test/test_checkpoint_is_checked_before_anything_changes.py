@@ -24,7 +24,7 @@ from improper_ros.core.mixer_core import MixerCore
 from improper_ros.core.mixture import sample
 from improper_ros.core.spge import SPGE, SPGEConfig
 from improper_ros.nodes.checked_parameters import StartupParameterError
-from improper_ros.nodes.checkpoint_restore import read_checkpoint_or_start_fresh
+from improper_ros.nodes.checkpoint_restore import read_checkpoint_or_start_fresh, restore_failed
 
 
 class Log:
@@ -150,3 +150,24 @@ def test_sample_refuses_probabilities_that_are_not_finite() -> None:
     for probs in ([np.nan, np.nan], [0.5, np.nan], [np.inf, 0.0], [-0.5, 1.5]):
         with pytest.raises(ValueError, match="cannot sample"):
             sample(np.array(probs), 0.3)
+
+
+def test_a_file_refused_when_the_first_state_builds_the_learner_goes_aside(tmp_path: Path) -> None:
+    """Rows of 3 state values agree with each other (start-up passes), not with the 2 of the
+    states that arrive: the learner's own check refuses them, and the file goes aside as invalid."""
+    path = tmp_path / "mixer.json"
+    payload = valid_checkpoint(path)
+    for row in payload["learner"]["rows"]:
+        row[0], row[3] = [0.0, 0.0, 0.0], [1.0, 1.0, 1.0]
+    path.write_text(json.dumps(payload))
+    log = Log()
+    restored = read_checkpoint_or_start_fresh(str(path), CONTROLLERS, "nac", log)
+    assert restored is not None and log.warnings == []
+    core = MixerCore(CONTROLLERS, build_acil("nac", 2, 2, {"critic_batch": 50, "actor_batch": 50}), command_timeout=1.0)
+    fresh = json.dumps(core.learner.state_dict())
+    with pytest.raises(ValueError) as refused:
+        core.restore(restored, "nac")
+    restore_failed(str(path), refused.value, log)
+    assert "is invalid: learner.rows[0].s must be a list of 2 finite numbers" in log.warnings[0]
+    assert (tmp_path / "mixer.json.invalid-0").exists() and not path.exists()
+    assert json.dumps(core.learner.state_dict()) == fresh, "the fresh learner is untouched"

@@ -13,7 +13,7 @@ from __future__ import annotations
 from typing import Any
 
 from improper_ros.core.checkpoint import CheckpointError, NotOurCheckpoint, load_checkpoint, set_aside
-from improper_ros.core.checkpoint_schema import CheckpointMismatch, check_mixer_checkpoint
+from improper_ros.core.checkpoint_schema import CheckpointInvalid, CheckpointMismatch, check_mixer_checkpoint
 from improper_ros.nodes.checked_parameters import StartupParameterError
 
 ALLOWED = "a file path for the mixer's checkpoint: absent, or a checkpoint a mixer wrote; empty = none"
@@ -26,6 +26,14 @@ def move_aside(path: str, reason: str, logger: Any, mismatch: bool = False) -> N
     except OSError as error:
         aside = f"could not be moved aside ({error.strerror}); the next save replaces it"
     logger.warn(f"checkpoint {path} {reason}; starting from scratch, the file is {aside}")
+
+
+def restore_failed(path: str, error: ValueError, logger: Any) -> None:
+    """The learner refused the checkpoint when the first state built it: aside, and say why."""
+    if isinstance(error, CheckpointInvalid):
+        move_aside(path, f"is invalid: {error}", logger)
+    else:
+        move_aside(path, f"does not fit this mixer: {error}", logger, mismatch=True)
 
 
 def read_checkpoint_or_start_fresh(path: str, controllers: list[str] | None, algorithm: str,

@@ -46,7 +46,7 @@ from improper_ros.core.mixer_core import Decision, MixerCore
 from improper_ros.core.mixture import softmax
 from improper_ros.nodes.arbitration_parameters import declare_arbitration_parameters
 from improper_ros.nodes.checked_parameters import CheckedParameters
-from improper_ros.nodes.checkpoint_restore import move_aside, read_checkpoint_or_start_fresh
+from improper_ros.nodes.checkpoint_restore import read_checkpoint_or_start_fresh, restore_failed
 from improper_ros.nodes.command_output import converter, output_type_name, zero_command
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.learner_parameters import ONE_TRAJECTORY, deviations_line
@@ -357,7 +357,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.get_logger().info(f"restored learning from {path} at tick {self.core.tick}")
             except ValueError as error:
                 # the old file is kept aside: the next save must not destroy another mixer's learning
-                move_aside(path, f"does not fit this mixer: {error}", self.get_logger(), mismatch=True)
+                restore_failed(path, error, self.get_logger())
         self._publish_mixture()
 
     def _on_state(self, msg: Any) -> None:

@@ -69,11 +69,12 @@ class _Scan:
                         self.topics[name] = info
 
     def raise_damage(self, undecodable: dict[str, tuple[int, str]] | None = None) -> None:
-        problems = [f"{e.path}: {e.problem}" for e in self.damage]
+        at_fault = self.damage[0].path if self.damage else self.layout.path
+        # the error starts with at_fault's path: its own problem need not name it again
+        problems = [e.problem if e.path == at_fault else f"{e.path}: {e.problem}" for e in self.damage]
         for topic, (count, reason) in (undecodable or {}).items():
             problems.append(f"{count} messages on {topic} not deserialised: {reason}")
         if problems:
-            at_fault = self.damage[0].path if self.damage else self.layout.path
             raise BagError(at_fault, "; ".join(problems), self.yielded)
 
 

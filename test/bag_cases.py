@@ -128,6 +128,13 @@ def _truncated_db3(root: Path) -> Path:
     return file
 
 
+def _wal_symlinked_out(root: Path) -> Path:
+    bag = write_bag(root / "bag", storage="sqlite3")
+    (root / "elsewhere").write_bytes(b"")
+    (bag / f"{_storage_file(bag).name}-wal").symlink_to(root / "elsewhere")
+    return bag
+
+
 # name -> (writer returning the path given to the reader, a phrase the BagError must hold)
 CASES: dict[str, tuple[Callable[[Path], Path], str]] = {
     "metadata a list": (_metadata("- a\n- b\n"), "no rosbag2_bagfile_information"),
@@ -180,6 +187,7 @@ CASES: dict[str, tuple[Callable[[Path], Path], str]] = {
     "sqlite3 a topic name a blob": (_single_file(_sqlite(
         TABLES + "CREATE TABLE messages (id INTEGER PRIMARY KEY, topic_id INTEGER, timestamp INTEGER, data BLOB);"
         "INSERT INTO topics VALUES (1, x'07', 'std_msgs/msg/Float64', 'cdr', '');"), ".db3"), "not text"),
+    "a sqlite3 WAL symlinked out": (_wal_symlinked_out, "leads out of the bag's folder"),
     "sqlite3 garbage": (_single_file(lambda p: p.write_bytes(b"SQLite format 3\0" + bytes(range(256)) * 16), ".db3"),
                         "sqlite3"),
 }

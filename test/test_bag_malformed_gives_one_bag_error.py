@@ -1,9 +1,10 @@
 """Every malformed or hostile bag gives one BagError line, and no file outside the bag is opened.
 
-35 cases (bag_cases.CASES): metadata.yaml that is a list, an integer, of wrong types anywhere,
+36 cases (bag_cases.CASES): metadata.yaml that is a list, an integer, of wrong types anywhere,
 with paths that are absolute, climb out with `..` or are symlinks leading out, YAML bombs; MCAP
 chunks of compressed zeros, chunks lying about their size, truncated and garbage MCAP; truncated,
-garbage and hostile sqlite3 files (an endless view, an integer `data` of a terabyte). Each goes
+garbage and hostile sqlite3 files (an endless view, an integer `data` of a terabyte, a WAL
+symlinked out). Each goes
 through `bag_info` under an audit hook (sys.addaudithook: 'open' and 'sqlite3.connect') that
 records every path opened, and through the `improper-ros bag info` and `improper-ros evaluate`
 commands (in-process main(), stderr captured): exit 1 and exactly one `error:` line.
@@ -100,6 +101,6 @@ def test_the_commands_print_one_error_line_for_every_case(tmp_path: Path, comman
     wrong = {case: result for case, result in results.items() if not _one_line(*result)}
     assert not wrong, wrong
     # bag info: an error for every case; evaluate: for the 24 bags it cannot open at all (measured),
-    # the 11 with damaged storage get a salvaged report
+    # the 12 with damaged storage get a salvaged report
     errors = sum(err.startswith("error: ") for _, _, err in results.values())
     assert errors == (len(CASES) if command[0] == "bag" else 24), results

@@ -13,13 +13,20 @@ from pathlib import Path
 
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.layout import TopicInfo
+from improper_ros.bag.metadata import inside
 from improper_ros.bag.raw import RawMessage
+
+SIDECARS = ("-wal", "-shm", "-journal")
 
 
 def _connect(file: Path) -> sqlite3.Connection:
     """Open read-only; ``immutable`` as a fallback for read-only folders."""
     if not file.exists():
         raise BagError(file, "storage file is missing")
+    for suffix in SIDECARS:
+        # sqlite opens these beside the database by name: a symlink among them must not lead out
+        if file.with_name(file.name + suffix).is_symlink():
+            inside(file.parent, file.name + suffix, file)
     uri = file.resolve().as_uri()
     try:
         connection = sqlite3.connect(f"{uri}?mode=ro", uri=True)

@@ -4,10 +4,11 @@
 with paths that are absolute, climb out with `..` or are symlinks leading out, YAML bombs; MCAP
 chunks of compressed zeros, chunks lying about their size, truncated and garbage MCAP; truncated,
 garbage and hostile sqlite3 files (an endless view, an integer `data` of a terabyte, a WAL
-symlinked out). Each goes
-through `bag_info` under an audit hook (sys.addaudithook: 'open' and 'sqlite3.connect') that
-records every path opened, and through the `improper-ros bag info` and `improper-ros evaluate`
-commands (in-process main(), stderr captured): exit 1 and exactly one `error:` line.
+symlinked out). Each goes through `bag_info` under an audit hook (sys.addaudithook: 'open' and
+'sqlite3.connect'; sqlite's own opens of a WAL are C calls it cannot see) that records every path
+opened, and through the `improper-ros bag info` and `improper-ros evaluate` commands (in-process
+main(), stderr captured): exit 1 and exactly one `error:` line (evaluate: one `warning:` in its
+report's JSON for damaged storage, whose salvaged part it reports).
 test_the_audit_hook_sees_an_opened_file_outside first shows the hook catching an outside open.
 """
 

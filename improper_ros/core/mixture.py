@@ -7,6 +7,8 @@ information F(theta) = E_m[psi psi^T] = diag(pi) - pi pi^T.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -50,12 +52,13 @@ def sample(probs: np.ndarray, uniform: float) -> int:
     or infinite entry (a NaN theta's softmax): every comparison with NaN is false, and the loop
     would otherwise pick the last controller forever.
     """
-    values = np.asarray(probs, dtype=float)
-    if not ((values >= 0.0).all() and np.isfinite(values.sum())):  # NaN fails every comparison
-        raise ValueError(f"cannot sample from probabilities {values.tolist()}")
+    values = probs.tolist() if isinstance(probs, np.ndarray) else [float(p) for p in probs]
+    for p in values:
+        if not 0.0 <= p < math.inf:  # NaN fails every comparison
+            raise ValueError(f"cannot sample from probabilities {values}")
     cumulative = 0.0
     last = 0
-    for index, p in enumerate(probs):
+    for index, p in enumerate(values):
         if p <= 0.0:
             continue
         cumulative += p

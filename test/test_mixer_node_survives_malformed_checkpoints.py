@@ -17,7 +17,7 @@ All cases run as children forked from one process that imported the package (mix
 node's own main(), rclpy.init and all, in a fresh process), and a representative four as
 `python -m improper_ros.nodes.mixer_node` processes, as `ros2 run` starts them. Measured on the
 shared 2-core machine: 42 `python -m` starts took 107 s wall at load 11 (34 s of CPU); the 42 forked
-ones 38 s at load 12 (15 s of CPU) and 19.5 s at load 7, and 3 forked starts one after the other 3.6 s.
+ones 38 s at load 12 (15 s of CPU) and 10.6 to 19.5 s at load 7, and 3 forked starts in a row 3.6 s.
 test_restarting_on_a_bad_checkpoint_twice_meets_it_once restarts the node on the same path, and
 test_a_checkpoint_that_fits_only_at_the_first_state_is_set_aside_there runs a graph over DDS.
 """

@@ -56,6 +56,7 @@ from typing import Any
 import numpy as np
 
 from improper_ros.core.acil_addons import Addon
+from improper_ros.core.checkpoint_schema import check_acil_state
 from improper_ros.core.contextual_policy import ContextualPolicy
 from improper_ros.core.features import FEATURE_KINDS, FeatureMap, feature_dim, make_features
 from improper_ros.core.mixture import softmax
@@ -358,6 +359,7 @@ class ACIL:
         ))
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        check_acil_state(state, None)  # every field, before anything changes; the sizes below
         try:
             restored = ACILState(**state)
         except TypeError as error:
@@ -369,6 +371,7 @@ class ACIL:
                    if theirs.get(key) != value]
         if differs:
             raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        check_acil_state(state, self.num_controllers, self.state_dim, self.w.size)
         if len(restored.theta) != self._theta.size:
             raise ValueError(f"checkpoint's theta has {len(restored.theta)} weights, this learner's Theta "
                              f"{self.num_controllers} x {self.policy_dim}")

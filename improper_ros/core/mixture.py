@@ -7,6 +7,8 @@ information F(theta) = E_m[psi psi^T] = diag(pi) - pi pi^T.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 
@@ -46,11 +48,17 @@ def sample(probs: np.ndarray, uniform: float) -> int:
     """Index m with P(m) = probs[m], from one uniform draw in [0, 1).
 
     Taking the uniform as an argument keeps the caller's RNG the only source of
-    randomness, so a checkpointed RNG state replays the same choices.
+    randomness, so a checkpointed RNG state replays the same choices. ValueError for a NaN, negative
+    or infinite entry (a NaN theta's softmax): every comparison with NaN is false, and the loop
+    would otherwise pick the last controller forever.
     """
+    values = probs.tolist() if isinstance(probs, np.ndarray) else [float(p) for p in probs]
+    for p in values:
+        if not 0.0 <= p < math.inf:  # NaN fails every comparison
+            raise ValueError(f"cannot sample from probabilities {values}")
     cumulative = 0.0
     last = 0
-    for index, p in enumerate(probs):
+    for index, p in enumerate(values):
         if p <= 0.0:
             continue
         cumulative += p

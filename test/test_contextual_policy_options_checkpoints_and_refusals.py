@@ -103,7 +103,10 @@ def test_contextual_checkpoint_round_trip_and_refusals() -> None:
         build_acil("nac", 2, 2, {}).load_state_dict(saved)
     with pytest.raises(ValueError, match="policy_feature_scale 5.0 \\(this learner: 2.0\\)"):
         build_acil("nac", 2, 2, {**settings, "policy_feature_scale": 2.0}).load_state_dict(saved)
-    short = {**saved, "theta": saved["theta"][:4]}
+    # a consistent file of another Theta shape (every per-weight field cut to 4): refused on its size
+    kesten = {k: v[:4] for k, v in saved["addons"].get("kesten", {}).items()}
+    addons = {**saved["addons"], **({"kesten": kesten} if kesten else {})}
+    short = {**saved, "theta": saved["theta"][:4], "output_theta": saved["output_theta"][:4], "addons": addons}
     with pytest.raises(ValueError, match="theta has 4 weights, this learner's Theta 2 x 3"):
         build_acil("nac", 2, 2, settings).load_state_dict(short)
 

@@ -371,10 +371,10 @@ class ACIL:
                    if theirs.get(key) != value]
         if differs:
             raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
-        check_acil_state(state, self.num_controllers, self.state_dim, self.w.size)
         if len(restored.theta) != self._theta.size:
             raise ValueError(f"checkpoint's theta has {len(restored.theta)} weights, this learner's Theta "
                              f"{self.num_controllers} x {self.policy_dim}")
+        check_acil_state(state, self.num_controllers, self.state_dim, self.w.size)
         self._theta = np.asarray(restored.theta, dtype=float)
         self._probs = softmax(self._theta)
         self.w = np.asarray(restored.w, dtype=float)

@@ -93,5 +93,5 @@ class FollowerSpec:
         raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(FOLLOWER_METHODS)}")
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "method": self.method, "speed": self.speed, "lookahead": self.lookahead,
+        return {"name": self.name, "method": self.method, "speed": float(self.speed), "lookahead": float(self.lookahead),
                 "gain": self.gain, "time_constant": self.time_constant}

@@ -14,7 +14,8 @@ from setuptools import find_packages, setup
 PACKAGE = "improper_ros"
 
 # ros2 run improper_ros <exe>  ->  scripts/<exe>  ->  python -m improper_ros.nodes.<exe>_node
-EXECUTABLES = ("mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay")
+EXECUTABLES = ("mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay",
+               "diffdrive_sim", "path_follower")
 
 
 setup(

@@ -33,6 +33,7 @@ ros_packages:  # package: repository in jazzy/distribution.yaml
   std_srvs: common_interfaces
   sensor_msgs: common_interfaces
   geometry_msgs: common_interfaces
+  nav_msgs: common_interfaces
   diagnostic_msgs: common_interfaces
   launch: launch
   launch_ros: launch_ros
@@ -50,6 +51,7 @@ imports:
   std_srvs: std_srvs
   sensor_msgs: sensor_msgs
   geometry_msgs: geometry_msgs
+  nav_msgs: nav_msgs
   diagnostic_msgs: diagnostic_msgs
   launch: launch
   launch_ros: launch_ros

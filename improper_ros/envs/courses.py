@@ -72,7 +72,7 @@ class Course:
     def length(self) -> float:
         return len(self.points) * self.spacing
 
-    def project(self, xy: np.ndarray, hint: int | None = None, window: float = 3.0) -> tuple[int, float]:
+    def project(self, xy: np.ndarray, hint: int | None = None, window: float = 2.0) -> tuple[int, float]:
         """(index of the nearest centre-line point, signed cross-track error: left of the line positive).
 
         With a hint, only points within `window` metres of arc length around it are searched.

@@ -93,5 +93,6 @@ class FollowerSpec:
         raise ValueError(f"unknown method {self.method!r}; expected one of {', '.join(FOLLOWER_METHODS)}")
 
     def as_dict(self) -> dict:
-        return {"name": self.name, "method": self.method, "speed": float(self.speed), "lookahead": float(self.lookahead),
-                "gain": self.gain, "time_constant": self.time_constant}
+        return {"name": self.name, "method": self.method, "speed": float(self.speed),
+                "lookahead": float(self.lookahead), "gain": float(self.gain),
+                "time_constant": float(self.time_constant)}

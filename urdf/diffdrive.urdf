@@ -3,8 +3,9 @@
      Chassis 12 kg (0.5 x 0.36 x 0.12 m box); two driven wheels of radius 0.1 m on
      continuous joints about +y, 0.4 m apart (track width, centre to centre), on the
      chassis' x = 0 line so the robot turns about that point; two frictionless
-     caster spheres, front and rear, so the chassis never pitches onto the ground (its friction is set to zero at load). The wheels'
-     radius and track width are read back from this file by envs/diffdrive.py. -->
+     caster spheres, front and rear, so the chassis never pitches onto the ground (its friction is set to zero at load). The wheels collide as spheres (one contact
+     point each: a cylinder's rim contacts make pybullet veer on a straight command); their radius and
+     the track width are read back from this file by envs/diffdrive.py. -->
 <robot name="diffdrive">
   <link name="base_link">
     <visual>
@@ -29,8 +30,7 @@
       <material name="black"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
     <collision>
-      <origin rpy="1.5707963 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><sphere radius="0.1"/></geometry>
     </collision>
     <inertial>
       <mass value="0.8"/>
@@ -44,8 +44,7 @@
       <material name="black"><color rgba="0.1 0.1 0.1 1"/></material>
     </visual>
     <collision>
-      <origin rpy="1.5707963 0 0"/>
-      <geometry><cylinder radius="0.1" length="0.04"/></geometry>
+      <geometry><sphere radius="0.1"/></geometry>
     </collision>
     <inertial>
       <mass value="0.8"/>
@@ -54,7 +53,7 @@
   </link>
   <link name="rear_caster">
     <collision>
-      <geometry><sphere radius="0.05"/></geometry>
+      <geometry><sphere radius="0.045"/></geometry>
     </collision>
     <visual>
       <geometry><sphere radius="0.05"/></geometry>
@@ -67,7 +66,7 @@
   </link>
   <link name="front_caster">
     <collision>
-      <geometry><sphere radius="0.05"/></geometry>
+      <geometry><sphere radius="0.045"/></geometry>
     </collision>
     <visual>
       <geometry><sphere radius="0.05"/></geometry>

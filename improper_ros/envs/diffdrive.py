@@ -77,7 +77,7 @@ class WheelGeometry:
 
 
 def wheel_geometry(urdf: Path) -> WheelGeometry:
-    """Wheel radius and track width from the URDF's wheel collision cylinders and joint origins."""
+    """Wheel radius and track width from the URDF's wheel collision spheres and joint origins."""
     root = ET.parse(urdf).getroot()
     joints = {j.get("name"): j for j in root.iter("joint")}
     y = []
@@ -87,7 +87,7 @@ def wheel_geometry(urdf: Path) -> WheelGeometry:
         y.append(float(joint.find("origin").get("xyz").split()[1]))
         child = joint.find("child").get("link")
         link = next(link for link in root.iter("link") if link.get("name") == child)
-        radius = float(link.find("collision/geometry/cylinder").get("radius"))
+        radius = float(link.find("collision/geometry/sphere").get("radius"))
     return WheelGeometry(wheel_radius=radius, track_width=abs(y[0] - y[1]))
 
 

@@ -29,7 +29,7 @@ LOOKAHEAD_LADDER = tuple(round(x, 2) for x in np.arange(0.2, 3.01, 0.1))
 FAST_SPEED = 1.5  # m/s
 SLOW_SPEED = 0.75  # m/s
 CUT_FACTOR = 5.0
-RULE_SECONDS = 40.0
+RULE_SECONDS = 30.0
 TICK_HZ = 20.0
 
 

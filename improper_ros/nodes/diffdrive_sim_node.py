@@ -19,7 +19,8 @@ can). Every 1 / `state_rate_hz` sim seconds it publishes, in this order:
 
 The course goes out once as `course` (nav_msgs/Path in `odom_frame`, transient local, so a follower
 started later still gets it). `stop_after` > 0 ends the run after that many sim seconds (with
-`exit_when_done` the process exits); the run's |cte|, departures and laps are logged then.
+`exit_when_done` the process exits); the run's |cte|, departures, laps and sim seconds per wall
+second are logged then, or at shutdown.
 """
 
 from __future__ import annotations
@@ -212,7 +213,8 @@ class DiffDriveSimNode(CheckedParameters, Node):
         stats = self.env.stats
         wall = time.monotonic() - self.run_wall_start
         self.get_logger().info(
-            f"finished at {self.env.time:.1f} sim s: mean |cte| {stats.mean_abs_cte:.4f} m, "
+            f"{'finished' if self.finished else 'stopped'} at {self.env.time:.1f} sim s: "
+            f"mean |cte| {stats.mean_abs_cte:.4f} m, "
             f"max {stats.max_abs_cte:.3f} m, "
             f"{stats.departures} departures, {len(stats.lap_times)} laps; {self.env.time / max(wall, 1e-9):.2f} sim s "
             "per wall s"
@@ -222,6 +224,8 @@ class DiffDriveSimNode(CheckedParameters, Node):
         return self.finished and self._value("exit_when_done") and time.monotonic() - self.finished_at > 0.5
 
     def destroy_node(self) -> None:
+        if not self.finished:
+            self._log_stats()
         self.env.close()
         super().destroy_node()
 

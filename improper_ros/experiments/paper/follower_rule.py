@@ -2,13 +2,15 @@
 
 Every candidate is a pure-pursuit follower held alone for RULE_SECONDS of sim time on the course,
 through the in-process twin of the ROS graph (envs/diffdrive_mixing.py: 30 Hz controller, 20 Hz
-ticks). Walk LOOKAHEAD_LADDER at FAST_SPEED and pick:
+ticks). For each speed of SPEED_LADDER in turn, walk LOOKAHEAD_LADDER; `best` is the lookahead with
+the least mean |cross-track error| among those that stay on the track, and a lookahead is bad when
+it leaves the track or its mean |cross-track error| is at least CUT_FACTOR times the best one's.
+At the first speed where both exist, pick:
 
-- short ("oscillates at speed"): the longest lookahead that leaves the track at FAST_SPEED, the
-  edge of the gain that the delays of the loop make unstable;
-- long ("cuts the corners"): the shortest lookahead longer than the best one on the ladder whose
-  mean |cross-track error| is at least CUT_FACTOR times the best one's;
-- careful ("loses time"): the long lookahead at SLOW_SPEED.
+- short ("oscillates at speed"): the longest bad lookahead shorter than the best one;
+- long ("cuts the corners"): the shortest lookahead longer than the best one that is bad but stays
+  on the track;
+- careful ("loses time"): the long lookahead at half the speed.
 
 No candidate is tuned to the mixture: the rule reads only each follower's own run.
 """
@@ -25,9 +27,8 @@ from improper_ros.envs.diffdrive import DiffDriveConfig
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
 from improper_ros.policies.path_followers import FollowerSpec
 
-LOOKAHEAD_LADDER = tuple(round(x, 2) for x in np.arange(0.2, 3.01, 0.1))
-FAST_SPEED = 1.5  # m/s
-SLOW_SPEED = 0.75  # m/s
+LOOKAHEAD_LADDER = tuple(round(float(x), 2) for x in np.arange(0.2, 2.61, 0.1))
+SPEED_LADDER = (1.5, 2.0)  # m/s
 CUT_FACTOR = 5.0
 RULE_SECONDS = 30.0
 TICK_HZ = 20.0
@@ -58,35 +59,36 @@ def run_alone(spec: FollowerSpec, course: str, seconds: float = RULE_SECONDS) ->
 
 
 def pick_followers(course: str, progress: bool = False) -> dict[str, Any]:
-    """The rule's three FollowerSpecs for `course` (as dicts) and the ladder's numbers it read."""
-    runs = {}
-    for lookahead in tqdm(LOOKAHEAD_LADDER, desc=f"follower rule ({course})", disable=not progress, leave=False):
-        runs[lookahead] = run_alone(FollowerSpec("candidate", "pure_pursuit", FAST_SPEED, lookahead), course)
-    staying = {lookahead: run for lookahead, run in runs.items() if run.departures == 0}
-    if not staying:
-        raise ValueError(f"on {course} every lookahead of the ladder leaves the track")
-    best = min(staying, key=lambda lookahead: staying[lookahead].mean_abs_cte)
-    departing = [lookahead for lookahead, run in runs.items() if run.departures > 0 and lookahead < best]
-    if not departing:
-        raise ValueError(f"on {course} no lookahead shorter than the best ({best} m) leaves the track")
-    cutting = [lookahead for lookahead, run in staying.items()
-               if lookahead > best and run.mean_abs_cte >= CUT_FACTOR * staying[best].mean_abs_cte]
-    if not cutting:
-        raise ValueError(f"on {course} no lookahead cuts {CUT_FACTOR}x worse than the best ({best} m)")
-    short, long = max(departing), min(cutting)
-    specs = [
-        FollowerSpec("short_lookahead", "pure_pursuit", FAST_SPEED, short),
-        FollowerSpec("long_lookahead", "pure_pursuit", FAST_SPEED, long),
-        FollowerSpec("careful", "pure_pursuit", SLOW_SPEED, long),
-    ]
-    return {
-        "course": course,
-        "followers": [spec.as_dict() for spec in specs],
-        "best_lookahead": best,
-        "ladder": {str(lookahead): run.as_dict() for lookahead, run in runs.items()},
-        "rule": {"lookahead_ladder": list(LOOKAHEAD_LADDER), "fast_speed": FAST_SPEED, "slow_speed": SLOW_SPEED,
-                 "cut_factor": CUT_FACTOR, "seconds": RULE_SECONDS},
-    }
+    """The rule's three FollowerSpecs for `course` (as dicts) and the ladders' numbers it read."""
+    ladders = {}
+    for speed in SPEED_LADDER:
+        runs = {}
+        for lookahead in tqdm(LOOKAHEAD_LADDER, desc=f"follower rule ({course}, {speed} m/s)",
+                              disable=not progress, leave=False):
+            runs[lookahead] = run_alone(FollowerSpec("candidate", "pure_pursuit", speed, lookahead), course)
+        ladders[str(speed)] = {str(lookahead): run.as_dict() for lookahead, run in runs.items()}
+        staying = {lookahead: run for lookahead, run in runs.items() if run.departures == 0}
+        if not staying:
+            continue
+        best = min(staying, key=lambda lookahead: staying[lookahead].mean_abs_cte)
+        limit = CUT_FACTOR * staying[best].mean_abs_cte
+        short = [lookahead for lookahead, run in runs.items()
+                 if lookahead < best and (run.departures > 0 or run.mean_abs_cte >= limit)]
+        long = [lookahead for lookahead, run in staying.items() if lookahead > best and run.mean_abs_cte >= limit]
+        if short and long:
+            specs = [
+                FollowerSpec("short_lookahead", "pure_pursuit", speed, max(short)),
+                FollowerSpec("long_lookahead", "pure_pursuit", speed, min(long)),
+                FollowerSpec("careful", "pure_pursuit", speed / 2.0, min(long)),
+            ]
+            return {"course": course, "followers": [spec.as_dict() for spec in specs], "speed": speed,
+                    "best_lookahead": best, "ladders": ladders, "rule": _rule()}
+    raise ValueError(f"on {course} no speed of {SPEED_LADDER} has a bad lookahead on both sides of the best")
+
+
+def _rule() -> dict[str, Any]:
+    return {"lookahead_ladder": list(LOOKAHEAD_LADDER), "speed_ladder": list(SPEED_LADDER),
+            "cut_factor": CUT_FACTOR, "seconds": RULE_SECONDS}
 
 
 def specs_from(picked: dict[str, Any]) -> list[FollowerSpec]:

@@ -143,6 +143,8 @@ class DiffDriveEnv:
         names = {pybullet.getJointInfo(self.body, j, **kw)[1].decode(): j
                  for j in range(pybullet.getNumJoints(self.body, **kw))}
         self.wheels = (names[LEFT_WHEEL], names[RIGHT_WHEEL])
+        # pybullet places and reports a base by its centre of mass; base_link's origin is the wheel axle's centre
+        self._com_offset = np.asarray(pybullet.getDynamicsInfo(self.body, -1, **kw)[3])
         for caster in ("rear_caster_joint", "front_caster_joint"):
             pybullet.changeDynamics(self.body, names[caster], lateralFriction=0.0, rollingFriction=0.0,
                                     spinningFriction=0.0, **kw)
@@ -158,8 +160,11 @@ class DiffDriveEnv:
         kw = {"physicsClientId": self.client}
         heading = float(self.course.headings[0])
         x, y = self.course.points[0]
+        c, s = math.cos(heading), math.sin(heading)
+        ox, oy, oz = self._com_offset
         pybullet.resetBasePositionAndOrientation(
-            self.body, [x, y, 0.0], pybullet.getQuaternionFromEuler([0.0, 0.0, heading]), **kw)
+            self.body, [x + c * ox - s * oy, y + s * ox + c * oy, oz],
+            pybullet.getQuaternionFromEuler([0.0, 0.0, heading]), **kw)
         pybullet.resetBaseVelocity(self.body, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0], **kw)
         for wheel in self.wheels:
             pybullet.resetJointState(self.body, wheel, 0.0, 0.0, **kw)
@@ -236,9 +241,12 @@ class DiffDriveEnv:
 
     def _measure(self) -> None:
         kw = {"physicsClientId": self.client}
-        (x, y, _), orientation = pybullet.getBasePositionAndOrientation(self.body, **kw)
+        (cx, cy, _), orientation = pybullet.getBasePositionAndOrientation(self.body, **kw)
         (vx, vy, _), (_, _, wz) = pybullet.getBaseVelocity(self.body, **kw)
         yaw = pybullet.getEulerFromQuaternion(orientation)[2]
+        c, s = math.cos(yaw), math.sin(yaw)
+        ox, oy, _ = self._com_offset
+        x, y = float(cx - (c * ox - s * oy)), float(cy - (s * ox + c * oy))
         self._x, self._y, self._yaw = x, y, yaw
         self._speed = vx * math.cos(yaw) + vy * math.sin(yaw)
         self._yaw_rate = wz

@@ -1,0 +1,129 @@
+"""The diff-drive robot (envs/diffdrive.py) on its courses (envs/courses.py), with the path followers.
+
+Numbers measured on the bundled URDF with physics at 1/240 s are in each test's docstring.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from improper_ros.envs.courses import COURSES, build_course, course_from_points
+from improper_ros.envs.diffdrive import (
+    DiffDriveConfig,
+    DiffDriveEnv,
+    WheelGeometry,
+    wheel_geometry,
+    wheel_speeds,
+)
+from improper_ros.envs.cartpole_urdf import find_urdf
+from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
+from improper_ros.policies.path_followers import FollowerSpec
+
+STEPS_PER_SECOND = 240
+
+
+@pytest.fixture
+def robot():
+    env = DiffDriveEnv(DiffDriveConfig(course="rounded_rectangle"))
+    yield env
+    env.close()
+
+
+def _drive(env: DiffDriveEnv, v: float, omega: float, seconds: float) -> None:
+    env.set_command(v, omega)
+    for _ in range(int(seconds * STEPS_PER_SECOND)):
+        env.step()
+
+
+@pytest.mark.parametrize("name", COURSES)
+def test_courses_close_and_the_chicane_curvatures_differ_by_4x(name: str) -> None:
+    course = build_course(name)
+    gaps = np.linalg.norm(np.diff(np.vstack([course.points, course.points[:1]]), axis=0), axis=1)
+    assert gaps.max() < 1.01 * course.spacing
+    curvatures = np.abs(course.curvatures[course.curvatures != 0.0])
+    if name == "chicane":
+        assert curvatures.max() / curvatures.min() >= 4.0
+    else:
+        assert np.allclose(curvatures, 0.4)
+
+
+def test_a_received_path_is_resampled_into_the_same_course() -> None:
+    course = build_course("chicane")
+    received = course_from_points(course.points[::3])
+    index, cte = received.project(course.points[100] + np.array([0.0, 0.2]))
+    assert math.isclose(received.length, course.length, rel_tol=0.01)
+    assert abs(cte - 0.2 * math.cos(course.headings[100])) < 0.01
+    with pytest.raises(ValueError, match="3 distinct"):
+        course_from_points(np.zeros((5, 2)))
+    with pytest.raises(ValueError, match="finite"):
+        course_from_points(np.array([[0.0, 0.0], [1.0, np.nan], [2.0, 0.0]]))
+
+
+def test_wheel_speeds_come_from_the_urdfs_track_width_and_radius() -> None:
+    geometry = wheel_geometry(find_urdf("diffdrive.urdf"))
+    assert geometry == WheelGeometry(wheel_radius=0.1, track_width=0.4)
+    assert wheel_speeds(1.0, 2.0, geometry) == pytest.approx((6.0, 14.0))
+
+
+def test_commands_are_followed_within_the_limits(robot: DiffDriveEnv) -> None:
+    """Measured: 1.000 m/s after 2 s of (1, 0) with 5 mm sideways drift; 1.000 rad/s turning in place;
+    0.5 m/s after 0.25 s of a 2 m/s command (the 2 m/s^2 limit)."""
+    _drive(robot, 2.0, 0.0, 0.25)
+    assert robot.velocity()[0] == pytest.approx(0.5, abs=0.03)
+    robot.reset()
+    _drive(robot, 1.0, 0.0, 2.0)
+    speed, _ = robot.velocity()
+    assert speed == pytest.approx(1.0, abs=0.02)
+    assert abs(robot.pose()[1]) < 0.02
+    robot.reset()
+    _drive(robot, 0.0, 1.0, 2.0)
+    assert robot.velocity()[1] == pytest.approx(1.0, abs=0.02)
+    robot.set_command(10.0, -10.0)
+    assert robot.target == (robot.config.max_speed, -robot.config.max_yaw_rate)
+    with pytest.raises(ValueError, match="finite"):
+        robot.set_command(math.nan, 0.0)
+
+
+def test_leaving_the_track_resets_to_the_start(robot: DiffDriveEnv) -> None:
+    """Measured: turning left at (1 m/s, 1 rad/s) from the start leaves the 1 m band after 2.2 s."""
+    robot.set_command(1.0, 1.0)
+    for step in range(10 * STEPS_PER_SECOND):
+        result = robot.step()
+        if result.departed:
+            break
+    assert result.departed and 1.5 < step / STEPS_PER_SECOND < 4.0
+    assert robot.stats.departures == 1
+    assert robot.pose() == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
+    assert robot.applied == (0.0, 0.0) and robot.target == (0.0, 0.0)
+    assert result.reward < -robot.config.departure_penalty
+
+
+def test_a_pure_pursuit_lap_is_detected_and_timed() -> None:
+    """Measured: pure pursuit (0.8 m, 1.5 m/s) on the rounded rectangle: first lap 29.75 sim s,
+    mean |cte| 0.008 m, max 0.034 m; Stanley (gain 2) 30.4 s, mean 0.067 m."""
+    for spec, bound in ((FollowerSpec("pp", "pure_pursuit", 1.5, lookahead=0.8), 0.02),
+                        (FollowerSpec("st", "stanley", 1.5, gain=2.0), 0.15)):
+        env = MixedFollowersEnv([spec], DiffDriveConfig(course="rounded_rectangle"))
+        try:
+            for _ in range(32 * 20):
+                env.step(0)
+            stats = env.robot.stats
+        finally:
+            env.close()
+        assert len(stats.lap_times) == 1 and 29.0 < stats.lap_times[0] < 31.5
+        assert stats.departures == 0
+        assert stats.mean_abs_cte < bound
+
+
+def test_bad_configurations_are_refused() -> None:
+    with pytest.raises(ValueError, match="unknown course"):
+        DiffDriveConfig(course="oval")
+    with pytest.raises(ValueError, match="max_speed"):
+        DiffDriveConfig(max_speed=0.0)
+    with pytest.raises(ValueError, match="lookahead"):
+        FollowerSpec("x", "pure_pursuit", 1.0, lookahead=-1.0).build(build_course("chicane"))
+    with pytest.raises(ValueError, match="unknown method"):
+        FollowerSpec("x", "dwa", 1.0).build(build_course("chicane"))

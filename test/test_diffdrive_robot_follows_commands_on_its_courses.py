@@ -10,6 +10,7 @@ import math
 import numpy as np
 import pytest
 
+from improper_ros.envs.cartpole_urdf import find_urdf
 from improper_ros.envs.courses import COURSES, build_course, course_from_points
 from improper_ros.envs.diffdrive import (
     DiffDriveConfig,
@@ -18,7 +19,6 @@ from improper_ros.envs.diffdrive import (
     wheel_geometry,
     wheel_speeds,
 )
-from improper_ros.envs.cartpole_urdf import find_urdf
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
 from improper_ros.policies.path_followers import FollowerSpec
 
@@ -69,18 +69,20 @@ def test_wheel_speeds_come_from_the_urdfs_track_width_and_radius() -> None:
 
 
 def test_commands_are_followed_within_the_limits(robot: DiffDriveEnv) -> None:
-    """Measured: 1.000 m/s after 2 s of (1, 0) with 5 mm sideways drift; 1.000 rad/s turning in place;
-    0.5 m/s after 0.25 s of a 2 m/s command (the 2 m/s^2 limit)."""
+    """Measured: 1.000 m/s and 1.7456 m (1.75 with the 2 m/s^2 ramp) after 2 s of (1, 0), 5e-5 m sideways;
+    1.000 rad/s turning in place, the axle 3 mm from where it started; 0.5 m/s after 0.25 s of 2 m/s."""
     _drive(robot, 2.0, 0.0, 0.25)
     assert robot.velocity()[0] == pytest.approx(0.5, abs=0.03)
     robot.reset()
     _drive(robot, 1.0, 0.0, 2.0)
     speed, _ = robot.velocity()
-    assert speed == pytest.approx(1.0, abs=0.02)
-    assert abs(robot.pose()[1]) < 0.02
+    assert speed == pytest.approx(1.0, abs=0.01)
+    assert robot.pose()[0] == pytest.approx(1.75, abs=0.01)
+    assert abs(robot.pose()[1]) < 2e-4
     robot.reset()
     _drive(robot, 0.0, 1.0, 2.0)
-    assert robot.velocity()[1] == pytest.approx(1.0, abs=0.02)
+    assert robot.velocity()[1] == pytest.approx(1.0, abs=0.01)
+    assert math.hypot(*robot.pose()[:2]) < 0.006
     robot.set_command(10.0, -10.0)
     assert robot.target == (robot.config.max_speed, -robot.config.max_yaw_rate)
     with pytest.raises(ValueError, match="finite"):
@@ -88,13 +90,12 @@ def test_commands_are_followed_within_the_limits(robot: DiffDriveEnv) -> None:
 
 
 def test_leaving_the_track_resets_to_the_start(robot: DiffDriveEnv) -> None:
-    """Measured: turning left at (1 m/s, 1 rad/s) from the start leaves the 1 m band after 2.2 s."""
+    """Measured: turning left at (1 m/s, 1 rad/s) from the start leaves the 1 m band after 1.73 s."""
     robot.set_command(1.0, 1.0)
-    for step in range(10 * STEPS_PER_SECOND):
-        result = robot.step()
-        if result.departed:
-            break
-    assert result.departed and 1.5 < step / STEPS_PER_SECOND < 4.0
+    result, steps = robot.step(), 1
+    while not result.departed and steps < 10 * STEPS_PER_SECOND:
+        result, steps = robot.step(), steps + 1
+    assert result.departed and 1.5 < steps / STEPS_PER_SECOND < 2.0
     assert robot.stats.departures == 1
     assert robot.pose() == pytest.approx((0.0, 0.0, 0.0), abs=1e-6)
     assert robot.applied == (0.0, 0.0) and robot.target == (0.0, 0.0)
@@ -102,20 +103,33 @@ def test_leaving_the_track_resets_to_the_start(robot: DiffDriveEnv) -> None:
 
 
 def test_a_pure_pursuit_lap_is_detected_and_timed() -> None:
-    """Measured: pure pursuit (0.8 m, 1.5 m/s) on the rounded rectangle: first lap 29.75 sim s,
-    mean |cte| 0.008 m, max 0.034 m; Stanley (gain 2) 30.4 s, mean 0.067 m."""
-    for spec, bound in ((FollowerSpec("pp", "pure_pursuit", 1.5, lookahead=0.8), 0.02),
-                        (FollowerSpec("st", "stanley", 1.5, gain=2.0), 0.15)):
-        env = MixedFollowersEnv([spec], DiffDriveConfig(course="rounded_rectangle"))
-        try:
-            for _ in range(32 * 20):
-                env.step(0)
-            stats = env.robot.stats
-        finally:
-            env.close()
-        assert len(stats.lap_times) == 1 and 29.0 < stats.lap_times[0] < 31.5
-        assert stats.departures == 0
-        assert stats.mean_abs_cte < bound
+    """Measured: pure pursuit (0.8 m, 1.5 m/s) on the rounded rectangle: first lap 29.50 sim s,
+    mean |cte| 0.005 m, max 0.025 m."""
+    env = MixedFollowersEnv([FollowerSpec("pp", "pure_pursuit", 1.5, lookahead=0.8)],
+                            DiffDriveConfig(course="rounded_rectangle"))
+    try:
+        for _ in range(31 * 20):
+            env.step(0)
+        stats = env.robot.stats
+    finally:
+        env.close()
+    assert len(stats.lap_times) == 1 and 29.0 < stats.lap_times[0] < 30.0
+    assert stats.departures == 0
+    assert stats.mean_abs_cte < 0.01 and stats.max_abs_cte < 0.05
+
+
+def test_stanley_follows_the_course() -> None:
+    """Measured: Stanley (gain 2, 1.5 m/s) over the first 10 sim s: 14.25 m along the course, mean |cte|
+    0.029 m, max 0.178 m."""
+    env = MixedFollowersEnv([FollowerSpec("st", "stanley", 1.5, gain=2.0)], DiffDriveConfig(course="rounded_rectangle"))
+    try:
+        for _ in range(10 * 20):
+            env.step(0)
+        stats, travelled = env.robot.stats, env.robot.progress * env.robot.course.spacing
+    finally:
+        env.close()
+    assert stats.departures == 0 and 13.5 < travelled < 15.0
+    assert stats.mean_abs_cte < 0.06 and stats.max_abs_cte < 0.35
 
 
 def test_bad_configurations_are_refused() -> None:

@@ -1,6 +1,9 @@
 """The robot's five policies on both courses, in process (the twin of the ROS graph), over seeds.
 
-    .venv/bin/python bench/robot_mixture.py --seeds 5 --ticks 6000 --json build/robot.json
+    .venv/bin/python bench/robot_mixture.py --seeds 5 --ticks 4000 --json build/robot.json
+
+(one process per course, then `--merge build/robot_chicane.json build/robot_rounded_rectangle.json
+--json build/robot.json`, gives the same file in half the time on two cores).
 
 Per course: the rule of experiments/paper/follower_rule.py picks the three followers; then, for each
 seed, each follower alone, the uniform mixture, every mixture of a GRID_STEP simplex grid and the
@@ -47,10 +50,17 @@ def median(rows: list[dict], key: str) -> float:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", type=int, default=5)
-    parser.add_argument("--ticks", type=int, default=6000)
+    parser.add_argument("--ticks", type=int, default=4000)
     parser.add_argument("--courses", nargs="+", default=list(COURSES))
     parser.add_argument("--json", type=Path, default=None)
+    parser.add_argument("--merge", type=Path, nargs="+", default=None, help="join these outputs' courses into --json")
     args = parser.parse_args()
+    if args.merge:
+        parts = [json.loads(path.read_text()) for path in args.merge]
+        merged = {**parts[0], "courses": {k: v for part in parts for k, v in part["courses"].items()},
+                  "command": " ; ".join(part["command"] for part in parts)}
+        args.json.write_text(json.dumps(merged, indent=1))
+        return 0
     out = {"seeds": args.seeds, "ticks": args.ticks, "eval_seconds": EVAL_SECONDS, "grid_step": GRID_STEP,
            "command": " ".join(["bench/robot_mixture.py", *sys.argv[1:]]), "courses": {}}
     for course in args.courses:

@@ -23,7 +23,7 @@ from improper_ros.experiments.paper.follower_rule import TICK_HZ
 from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
 from improper_ros.policies.path_followers import FollowerSpec
 
-EVAL_SECONDS = 40.0
+EVAL_SECONDS = 30.0
 GRID_STEP = 0.25
 LEARN_SETTINGS: dict[str, Any] = {"variant": "robust"}
 

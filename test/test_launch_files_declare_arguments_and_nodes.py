@@ -36,7 +36,8 @@ from launch_stand_in import (
 
 REPO = Path(__file__).resolve().parents[1]
 COMMON = {"params_file", "use_sim_time", "namespace", "log_level"}
-EXECUTABLES = {"mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay"}
+EXECUTABLES = {"mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay",
+               "diffdrive_sim", "path_follower"}
 DEMOS = {
     "queue_demo.launch.py": {
         "config": "queue_demo.yaml",
@@ -52,6 +53,18 @@ DEMOS = {
                                        "gui": "gui"}),
         "nodes": {("cartpole_sim", "cartpole_sim"), ("lqr_controller", "k1"), ("lqr_controller", "k2"),
                   ("mixer", "mixer")},
+    },
+    # a robot on a timer: sim time by default, and a simulator that waits for no listeners
+    "robot_demo.launch.py": {
+        "config": "robot_demo.yaml",
+        "knobs": {"course": "chicane", "real_time_factor": "5.0", "sim_seconds": "300.0", "fast_speed": "1.5",
+                  "careful_speed": "0.75"},
+        "simulator": ("diffdrive_sim", {"course": "course", "real_time_factor": "real_time_factor",
+                                        "stop_after": "sim_seconds"}),
+        "nodes": {("diffdrive_sim", "diffdrive_sim"), ("path_follower", "short_lookahead"),
+                  ("path_follower", "long_lookahead"), ("path_follower", "careful"), ("mixer", "mixer")},
+        "use_sim_time": "true",
+        "lock_step": False,
     },
 }
 
@@ -87,7 +100,8 @@ def test_launch_file_declares_its_arguments_and_nodes(launch_file: str) -> None:
         assert argument.default_value is not None, f"{name} has no default"
     for name, default in demo["knobs"].items():
         assert arguments[name].default_value == default
-    assert arguments["use_sim_time"].default_value == "false" and arguments["namespace"].default_value == ""
+    assert arguments["use_sim_time"].default_value == demo.get("use_sim_time", "false")
+    assert arguments["namespace"].default_value == ""
     assert arguments["log_level"].default_value == "info"
     # params_file defaults to the installed config: <share of improper_ros>/config/<demo>.yaml
     default = arguments["params_file"].default_value
@@ -137,6 +151,8 @@ def test_the_config_names_every_launched_node_and_waits_for_exactly_its_listener
     for node in nodes:
         # /**/name: the file applies in any namespace the launch is given
         assert f"/**/{node.name}" in config, f"{demo['config']} has no /**/{node.name} entry"
+    if not demo.get("lock_step", True):
+        return  # a timer-driven simulator steps on its own clock: it waits for nobody
     simulator_name, _ = demo["simulator"]
     wanted = config[f"/**/{simulator_name}"]["ros__parameters"]["min_subscribers"]
     # every node but the simulator subscribes `state`; a larger number makes the launch wait forever

@@ -1,0 +1,59 @@
+# Robot demo: a two-wheel diff-drive robot (pybullet) on the chicane course, three imperfect
+# pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (NAC).
+# The followers are the picks of the rule in experiments/paper/follower_rule.py for the chicane
+# (test_robot_follower_rule_picks_the_configured_followers reruns the rule's boundary checks):
+# short_lookahead oscillates at speed, long_lookahead cuts the corners, careful is long_lookahead
+# at half the speed. The keys match these node names in any namespace (/**/name). Start a follower
+# with a node-name remap, e.g.
+#   ros2 run improper_ros path_follower --ros-args -r __node:=careful --params-file config/robot_demo.yaml
+/**/diffdrive_sim:
+  ros__parameters:
+    course: chicane
+    real_time_factor: 5.0
+    state_rate_hz: 60.0      # /clock, odom, state, reward and done
+    use_stamped: true        # cmd_vel is TwistStamped, as the mixer forwards it
+    cmd_vel_timeout: 0.5     # sim seconds; then the robot brakes to rest
+    max_speed: 2.0
+    max_yaw_rate: 3.0
+    max_acceleration: 2.0
+    max_yaw_acceleration: 8.0
+    departure_distance: 1.0
+    departure_penalty: 10.0
+    heading_weight: 0.1
+
+/**/short_lookahead:
+  ros__parameters:
+    controller_name: short_lookahead
+    method: pure_pursuit
+    speed: 1.5
+    lookahead: 0.4
+    rate_hz: 30.0
+
+/**/long_lookahead:
+  ros__parameters:
+    controller_name: long_lookahead
+    method: pure_pursuit
+    speed: 1.5
+    lookahead: 1.8
+    rate_hz: 30.0
+
+/**/careful:
+  ros__parameters:
+    controller_name: careful
+    method: pure_pursuit
+    speed: 0.75
+    lookahead: 1.8
+    rate_hz: 30.0
+
+/**/mixer:
+  ros__parameters:
+    controllers: [short_lookahead, long_lookahead, careful]
+    command_type: geometry_msgs/msg/TwistStamped
+    state_type: std_msgs/msg/Float64MultiArray
+    use_stamped: true
+    tick: timer
+    rate_hz: 20.0            # on sim time (use_sim_time)
+    algorithm: nac
+    command_timeout: 0.5     # sim seconds: a follower at 30 Hz is fresh well within it
+    done_topic: done         # a departure ends an episode
+    seed: 0

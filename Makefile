@@ -6,7 +6,7 @@ STEPS ?= 20000
 STAMP := $(VENV)/.installed
 SOURCES := $(shell find improper_ros config launch urdf resource scripts -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
 
-.PHONY: setup demo demo-cartpole test lint bench soak paper clean
+.PHONY: setup demo demo-cartpole demo-robot test lint bench soak paper clean
 
 $(STAMP): $(SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -22,6 +22,10 @@ demo: setup
 
 demo-cartpole: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo cartpole
+
+# the robot on the chicane: 120 sim s through ROS at 5x real time, then the five-policy table
+demo-robot: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo robot --sim-seconds 120
 
 test: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) -m pytest -q test

@@ -23,6 +23,9 @@ def register(subparsers: Any) -> None:
     queue.add_argument("--storage", choices=("mcap", "sqlite3"), default="mcap")
     queue.add_argument("--json", action="store_true", help="print the summary as JSON")
     queue.set_defaults(func=run)
+    from improper_ros.experiments.cli.robot import register_robot_demo
+
+    register_robot_demo(demos)
     try:
         from improper_ros.experiments.cli.cartpole import register_demo
     except ImportError:

@@ -39,6 +39,7 @@ bench: setup
 	$(PY) bench/acil_ablation.py --seeds 10 --json build/ablation.json
 	$(PY) bench/dwell_convergence.py --seeds 30 --ticks 50000 --json build/dwell.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
+	$(PY) bench/robot_mixture.py --seeds 5 --ticks 4000 --json build/robot.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 
 # 10 minutes of lock-step at 1 kHz; `make bench` afterwards puts build/soak.json into BENCHMARKS.md

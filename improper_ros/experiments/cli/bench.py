@@ -26,6 +26,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
                         help="bench/acil_ablation.py output (make bench runs it), included when the file exists")
     parser.add_argument("--throughput-json", type=Path, default=Path("build/demo_throughput.json"),
                         help="bench/demo_throughput.py output, included when the file exists")
+    parser.add_argument("--robot-json", type=Path, default=Path("build/robot.json"),
+                        help="bench/robot_mixture.py output (make bench runs it), included when the file exists")
     parser.add_argument("--dwell-json", type=Path, default=Path("build/dwell.json"),
                         help="bench/dwell_convergence.py output (make bench runs it), included when the file exists")
     parser.set_defaults(func=run)
@@ -46,6 +48,6 @@ def run(args: argparse.Namespace) -> int:
         run_paper(args.paper_dir, "quick")
     latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
     write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json,
-                     args.throughput_json, args.dwell_json)
+                     args.throughput_json, args.dwell_json, args.robot_json)
     print(f"wrote {args.out}")
     return 0

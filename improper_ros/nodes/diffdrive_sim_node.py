@@ -50,8 +50,6 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 COMMANDS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE)
 UNMEASURED = 1e6  # covariance of what a planar odometry does not measure
-# at most this much sim time per pacing callback: a stalled process catches up in bounded steps
-MAX_CATCH_UP = 0.25
 
 
 def _range(low: float, high: float) -> list[FloatingPointRange]:
@@ -128,8 +126,9 @@ class DiffDriveSimNode(CheckedParameters, Node):
         self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
         self.wall_start, self.sim_start = time.monotonic(), self.env.time
         self.run_wall_start = self.wall_start
-        period = 1.0 / p("state_rate_hz") / self.rtf if self.rtf > 0.0 else 0.001
-        self.create_timer(min(period, 0.01), self._advance, clock=self.steady)
+        # polled at twice the state rate in wall time; flat out (real_time_factor 0) as often as it can
+        period = 0.5 / p("state_rate_hz") / self.rtf if self.rtf > 0.0 else 0.0
+        self.create_timer(period, self._advance, clock=self.steady)
 
     def _declare(self, name: str, default: Any, description: str, *ranges: Any, **options: Any) -> None:
         # every simulator parameter needs a restart to take effect
@@ -160,22 +159,23 @@ class DiffDriveSimNode(CheckedParameters, Node):
         self.last_command_time = self.env.time
 
     def _advance(self) -> None:
+        # one state period per callback: the executor delivers cmd_vel between periods, so a simulator
+        # that falls behind runs slower than real_time_factor rather than in bursts on stale commands
         if self.finished:
             return
-        target = self.env.time + MAX_CATCH_UP
-        if self.rtf > 0.0:
-            target = min(target, self.sim_start + self.rtf * (time.monotonic() - self.wall_start))
         period = self.steps_per_state * self.env.config.physics_dt
-        while self.env.time + period <= target + 1e-12:
-            self._state_period()
-            if self.stop_after and self.env.time >= self.stop_after - 1e-9:
-                self.finished = True
-                self.finished_at = time.monotonic()
-                self._log_stats()
+        if self.rtf > 0.0:
+            behind = self.sim_start + self.rtf * (time.monotonic() - self.wall_start) - self.env.time
+            if behind < period - 1e-12:
                 return
-        if self.rtf > 0.0 and target < self.sim_start + self.rtf * (time.monotonic() - self.wall_start) - 1.0:
-            # more than a sim second behind: rebase rather than run flat out to catch up
-            self.wall_start, self.sim_start = time.monotonic(), self.env.time
+            if behind > 1.0:
+                # more than a sim second behind: rebase rather than run flat out to catch up
+                self.wall_start, self.sim_start = time.monotonic(), self.env.time
+        self._state_period()
+        if self.stop_after and self.env.time >= self.stop_after - 1e-9:
+            self.finished = True
+            self.finished_at = time.monotonic()
+            self._log_stats()
 
     def _state_period(self) -> None:
         total, departed = 0.0, False

@@ -1,0 +1,44 @@
+"""diffdrive_sim and path_follower, started with a bad start-up value, exit with code 2 and print exactly one
+`[FATAL]` line naming the parameter, the value and what is allowed (as every executable does:
+test_bad_startup_values_exit_2_with_one_fatal_line.py)."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from concurrent.futures import ThreadPoolExecutor
+
+import pytest
+
+pytest.importorskip("rclpy")
+
+from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
+
+pytestmark = pytest.mark.ros
+
+CASES = [
+    ("diffdrive_sim_node", ["-p", "course:=oval"], ["course", "oval", "rounded_rectangle, chicane"]),
+    ("diffdrive_sim_node", ["-p", "real_time_factor:=-1.0"], ["real_time_factor", "-1.0", "[0, 1000]"]),
+    ("diffdrive_sim_node", ["-p", "use_stamped:=maybe"], ["use_stamped", "'maybe'", "true or false"]),
+    ("path_follower_node", ["-p", "method:=dwa"], ["method", "dwa", "pure_pursuit, stanley"]),
+    ("path_follower_node", ["-p", "lookahead:=0.0"], ["lookahead", "0.0", "[0.05, 20]"]),
+    ("path_follower_node", ["-p", "rate_hz:=abc"], ["rate_hz", "'abc'", "a number"]),
+]
+
+
+def _run(module: str, args: list[str], domain: int) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *args],
+                          env=ros_environment(domain), capture_output=True, text=True, timeout=60)
+
+
+def test_bad_robot_startup_values_are_one_fatal_line_and_exit_2(ros_domain_id: int) -> None:
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), CASES))
+    failures = []
+    for (module, args, fragments), result in zip(CASES, results, strict=True):
+        output = (result.stdout + result.stderr).strip()
+        lines = output.splitlines()
+        if (result.returncode != 2 or "Traceback" in output or len(lines) != 1 or not lines[0].startswith("[FATAL] ")
+                or any(f not in output for f in fragments)):
+            failures.append(f"{module} {' '.join(args)}: exit {result.returncode}\n    {output[-600:]}")
+    assert not failures, "\n".join(failures)

@@ -2,8 +2,9 @@
 
 Robot: urdf/diffdrive.urdf, two driven wheels and two frictionless casters (not pybullet_data's Husky:
 its four-wheel skid steering turns by tyre slip, so the yaw rate a (v, omega) command gets depends
-on the contact solver and not on the track width; a differential drive turns exactly as
-kinematics says, which is what path followers assume and what makes runs repeatable).
+on the contact solver and not on the track width: bench/husky_skid_steer.py commands (1 m/s, 1 rad/s)
+twice from rest and gets 0.41 and then 0.22 rad/s; a differential drive turns as kinematics says,
+which is what path followers assume and what makes runs repeatable).
 
 Input: a velocity command (v, omega). Each physics step the applied command moves towards it
 within the acceleration limits, clipped to the velocity limits, and becomes wheel speeds

@@ -69,8 +69,9 @@ def main() -> int:
         grid = simplex_grid(len(specs))
         per_policy: dict[str, list[dict]] = {"best_base": [], "uniform": [], "best_fixed": [], "learned": []}
         per_policy.update({spec.name: [] for spec in specs})
+        # a follower alone draws nothing: its run is the same for every seed
+        alone = [evaluate_fixed(specs, course, np.eye(len(specs))[i], 0).as_dict() for i in range(len(specs))]
         for seed in tqdm(range(args.seeds), desc=f"{course} seeds", unit="seed"):
-            alone = [evaluate_fixed(specs, course, np.eye(len(specs))[i], seed).as_dict() for i in range(len(specs))]
             for spec, result in zip(specs, alone, strict=True):
                 per_policy[spec.name].append(result)
             per_policy["best_base"].append(best_of(alone))

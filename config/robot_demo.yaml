@@ -1,9 +1,9 @@
 # Robot demo: a two-wheel diff-drive robot (pybullet) on the chicane course, three imperfect
 # pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (NAC).
 # The followers are the picks of the rule in experiments/paper/follower_rule.py for the chicane
-# (test_robot_follower_rule_picks_the_configured_followers reruns the rule's boundary checks):
-# short_lookahead oscillates at speed, long_lookahead cuts the corners, careful is long_lookahead
-# at half the speed. The keys match these node names in any namespace (/**/name). Start a follower
+# (bench/robot_mixture.py reruns the rule and records them in build/robot.json):
+# short_lookahead oscillates at speed and leaves the track, long_lookahead cuts the corners,
+# careful is long_lookahead at half the speed (test_robot_fixed_mixture_beats_each_follower.py). The keys match these node names in any namespace (/**/name). Start a follower
 # with a node-name remap, e.g.
 #   ros2 run improper_ros path_follower --ros-args -r __node:=careful --params-file config/robot_demo.yaml
 /**/diffdrive_sim:
@@ -26,7 +26,7 @@
     controller_name: short_lookahead
     method: pure_pursuit
     speed: 1.5
-    lookahead: 0.4
+    lookahead: 0.3
     rate_hz: 30.0
 
 /**/long_lookahead:
@@ -34,7 +34,7 @@
     controller_name: long_lookahead
     method: pure_pursuit
     speed: 1.5
-    lookahead: 1.8
+    lookahead: 2.1
     rate_hz: 30.0
 
 /**/careful:
@@ -42,7 +42,7 @@
     controller_name: careful
     method: pure_pursuit
     speed: 0.75
-    lookahead: 1.8
+    lookahead: 2.1
     rate_hz: 30.0
 
 /**/mixer:

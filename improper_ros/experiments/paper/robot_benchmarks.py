@@ -33,6 +33,9 @@ def robot_lines(data: dict[str, Any]) -> list[str]:
             row = summary[name]
             lines.append(f"| {name} | {number(row['mean_abs_cte'])} | {number(row['max_abs_cte'])} | "
                          f"{number(row['departures'], 1)} | {number(row['mean_lap_time'], 1)} |")
-        lines += ["", f"learned / best base {ratio_base:.3f} (target <= {TARGET_BASE}), learned / best fixed "
+        fixed_over_base = summary["best_fixed"]["mean_abs_cte"] / summary["best_base"]["mean_abs_cte"]
+        lines += ["", f"best fixed / best base {fixed_over_base:.3f}: a fixed mixture of the followers "
+                  f"{'beats' if fixed_over_base < 1.0 else 'does not beat'} the best of them alone.",
+                  "", f"learned / best base {ratio_base:.3f} (target <= {TARGET_BASE}), learned / best fixed "
                   f"{ratio_fixed:.3f} (target <= {TARGET_FIXED}): {verdict} the issue's targets.", ""]
     return lines

@@ -83,7 +83,7 @@ def test_one_follower_drives_the_robot_round_the_course(ros_domain_id: int, tmp_
             "cross_track_error", "heading_error", "speed", "yaw_rate", "curvature_ahead"]
         worst = max(abs(s.data[0]) for s in states)
         assert not any(dones), "the robot left the track"
-        assert worst < 0.15, f"max |cross-track error| {worst:.3f} m"
+        assert worst < 0.05, f"max |cross-track error| {worst:.3f} m"
         assert math.isclose(np.median([s.data[2] for s in states[len(states) // 2:]]), 1.5, rel_tol=0.05)
     finally:
         stop_all(processes)

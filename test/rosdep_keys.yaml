@@ -62,6 +62,7 @@ imports:
   yaml: python3-yaml
   tqdm: python3-tqdm
   pybullet: python3-pybullet-pip
+  pybullet_data: python3-pybullet-pip  # the same pip package as pybullet
   rosbags: python3-rosbags-pip
   mcap: mcap-ros2-support
   mcap_ros2: mcap-ros2-support

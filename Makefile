@@ -6,7 +6,7 @@ STEPS ?= 20000
 STAMP := $(VENV)/.installed
 SOURCES := $(shell find improper_ros config launch urdf resource scripts -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
 
-.PHONY: setup demo demo-cartpole test lint bench soak paper clean
+.PHONY: setup demo demo-cartpole demo-robot test lint bench soak paper clean
 
 $(STAMP): $(SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -23,6 +23,10 @@ demo: setup
 demo-cartpole: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo cartpole
 
+# the robot on the chicane: 120 sim s through ROS at 5x real time, then the five-policy table
+demo-robot: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo robot --sim-seconds 120
+
 test: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) -m pytest -q test
 
@@ -37,6 +41,7 @@ bench: setup
 	$(PY) bench/contextual.py --seeds 10 --steps 100000 --json build/contextual.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
 	$(PY) bench/parallel_trials.py --json build/parallel_trials.json
+	$(PY) bench/robot_mixture.py --seeds 5 --ticks 4000 --json build/robot.json
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
 
 # 10 minutes of lock-step at half the flat-out rate measured first in the same run; `make bench`

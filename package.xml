@@ -33,6 +33,7 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
   <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>python3-gymnasium-pip</exec_depend>
   <!-- rosdep has no key for the `mcap` library itself; pip's mcap-ros2-support requires it -->
   <exec_depend>mcap-ros2-support</exec_depend>
 

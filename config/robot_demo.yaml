@@ -56,4 +56,6 @@
     algorithm: nac
     command_timeout: 0.5     # sim seconds: a follower at 30 Hz is fresh well within it
     done_topic: done         # a departure ends an episode
+    reward_limits: [-100.0, 0.0]   # -|cte| - 0.1 |heading error| - 10 on a departure (|cte| > 1 m ends it):
+                                   # a step never costs 15; an outlier is rejected, not learned
     seed: 0

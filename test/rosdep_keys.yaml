@@ -17,6 +17,7 @@ system:  # key: what it installs on ubuntu
   python3-yaml: apt python3-yaml
   python3-tqdm: apt python3-tqdm
   python3-pybullet-pip: pip pybullet
+  python3-gymnasium-pip: pip gymnasium
   python3-rosbags-pip: pip rosbags
   mcap-ros2-support: pip mcap-ros2-support
   python3-pytest: apt python3-pytest
@@ -64,7 +65,14 @@ imports:
   pybullet: python3-pybullet-pip
   pybullet_data: python3-pybullet-pip  # the same pip package as pybullet
   rosbags: python3-rosbags-pip
+  zstandard: mcap-ros2-support  # through mcap, which needs it for zstd chunks
+  lz4: mcap-ros2-support  # through mcap (and rosbags), for lz4 chunks
+  gymnasium: python3-gymnasium-pip
   mcap: mcap-ros2-support
   mcap_ros2: mcap-ros2-support
   pytest: python3-pytest
   hypothesis: python3-hypothesis
+# imports with no rosdep key at that commit: pip installs them (requirements.txt, setup.py's extras),
+# and no node imports them (the research tools only: the trial engine)
+pip_only:
+  distributed: dask[distributed]

@@ -20,8 +20,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402

@@ -14,8 +14,9 @@ import time
 
 import numpy as np
 import pytest
+from requirements import require
 
-rclpy = pytest.importorskip("rclpy")
+rclpy = require("rclpy")
 from nav_msgs.msg import Odometry, Path  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Bool, Float64MultiArray  # noqa: E402

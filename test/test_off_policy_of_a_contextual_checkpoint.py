@@ -99,7 +99,7 @@ def test_checkpoints_that_do_not_fit_the_log_are_refused(tmp_path: Path) -> None
         "others.json": (_checkpoint(tmp_path / "others.json", THETA_LOG, ("a", "b")), "is for controllers"),
         "spge.json": (tmp_path / "spge.json", "holds a 'spge' learner"),
         "short.json": (tmp_path / "short.json", "theta has 4 weights, not 2 x 3"),
-        "torn.json": (tmp_path / "torn.json", "unreadable"),
+        "torn.json": (tmp_path / "torn.json", "not a checkpoint the mixer wrote"),
         "missing.json": (tmp_path / "missing.json", "does not exist"),
     }
     save_checkpoint(tmp_path / "spge.json", {"controllers": ["serve0", "serve1"], "learner": {

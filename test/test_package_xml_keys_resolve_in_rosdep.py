@@ -65,10 +65,17 @@ def test_every_imported_module_has_a_declared_key() -> None:
         (_third_party_imports(package_files, local), runtime, "exec_depend/buildtool_depend"),
         (_third_party_imports(test_files, local), everything, "a depend of any kind"),
     ):
-        unmapped = {m: f for m, f in modules.items() if m not in KEYS["imports"]}
+        unmapped = {m: f for m, f in modules.items() if m not in KEYS["imports"] and m not in KEYS["pip_only"]}
         assert not unmapped, f"imports with no key in test/rosdep_keys.yaml: {unmapped}"
-        missing = {m: KEYS["imports"][m] for m in modules if KEYS["imports"][m] not in allowed}
+        missing = {m: KEYS["imports"][m] for m in modules if m in KEYS["imports"] and KEYS["imports"][m] not in allowed}
         assert not missing, f"package.xml lacks {what} for these imports (module: key): {missing}"
+
+
+def test_pip_only_modules_are_never_imported_by_a_node() -> None:
+    """A module rosdep cannot install must not be one a ROS executable needs."""
+    nodes = _third_party_imports(list((REPO / "improper_ros" / "nodes").rglob("*.py")), {"improper_ros"})
+    assert not set(nodes) & set(KEYS["pip_only"])
+    assert "distributed" in _third_party_imports(list((REPO / "improper_ros").rglob("*.py")), {"improper_ros"})
 
 
 def test_the_keys_named_in_the_issue() -> None:

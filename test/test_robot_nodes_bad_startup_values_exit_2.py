@@ -9,8 +9,9 @@ import sys
 from concurrent.futures import ThreadPoolExecutor
 
 import pytest
+from requirements import require
 
-pytest.importorskip("rclpy")
+require("rclpy")
 
 from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
 

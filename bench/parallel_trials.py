@@ -34,10 +34,10 @@ def _strip(value: Any) -> Any:
     return value
 
 
-def timed_run(size: str, workers: int, cases: list[str] | None) -> tuple[float, dict[str, Any]]:
+def timed_run(size: str, workers: int, cases: list[str] | None, tables: bool = True) -> tuple[float, dict[str, Any]]:
     with tempfile.TemporaryDirectory() as out:
         began = time.perf_counter()
-        summary = run_paper(Path(out), size, cases, workers=workers, cache=False)
+        summary = run_paper(Path(out), size, cases, tables=tables, workers=workers, cache=False)
         return time.perf_counter() - began, summary
 
 
@@ -47,14 +47,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cases", nargs="+", default=None, help="only these cases (default: all)")
     parser.add_argument("--full-case", default="nac_equal_rates",
                         help="the case measured at the full size ('none': skip)")
+    parser.add_argument("--no-tables", action="store_true", help="without the delay and falls tables")
     parser.add_argument("--json", type=Path, required=True)
     args = parser.parse_args(argv)
 
-    one_seconds, one = timed_run(args.size, 1, args.cases)
-    two_seconds, two = timed_run(args.size, 2, args.cases)
+    one_seconds, one = timed_run(args.size, 1, args.cases, not args.no_tables)
+    two_seconds, two = timed_run(args.size, 2, args.cases, not args.no_tables)
     result: dict[str, Any] = {
         "command": "python " + " ".join(["bench/parallel_trials.py", *(argv if argv is not None else sys.argv[1:])]),
-        "size": args.size, "cases": args.cases or "all", "cpus": default_workers(),
+        "size": args.size, "cases": args.cases or "all", "tables": not args.no_tables, "cpus": default_workers(),
         "wall_seconds": {"1": one_seconds, "2": two_seconds}, "speedup": one_seconds / two_seconds,
         "target_speedup": TARGET_SPEEDUP, "identical": _strip(one) == _strip(two),
         "tasks": one["engine"]["tasks"], "task_seconds": {"1": one["engine"]["task_seconds"],
@@ -62,7 +63,7 @@ def main(argv: list[str] | None = None) -> int:
         "case_task_seconds": {name: case["seconds"] for name, case in one["cases"].items()},
     }
     if args.full_case != "none":
-        full_seconds, full = timed_run("full", 2, [args.full_case])
+        full_seconds, full = timed_run("full", 2, [args.full_case], tables=False)
         quick_case = one["cases"].get(args.full_case, {}).get("seconds")
         full_case = full["cases"][args.full_case]["seconds"]
         efficiency = one["engine"]["task_seconds"] / (2 * two_seconds)

@@ -14,7 +14,9 @@ def parallel_trials_lines(path: Path | None) -> list[str]:
     wall = result["wall_seconds"]
     met = "met" if result["speedup"] >= result["target_speedup"] else "not met"
     lines += [f"From `{path}`, written by `{result['command']}` on {result['cpus']} CPUs: the {result['size']} size "
-              f"({result['tasks']} tasks, cases: {result['cases']}), each run on fresh worker processes, no cache.", "",
+              f"({result['tasks']} tasks, cases: {result['cases']}"
+              f"{'' if result.get('tables', True) else ', without the tables'}), each run on fresh worker processes, "
+              "no cache.", "",
               "| workers | wall time | speed-up |", "|---|---|---|",
               f"| 1 | {wall['1']:.0f} s | 1.00x |", f"| 2 | {wall['2']:.0f} s | {result['speedup']:.2f}x |", "",
               f"Target: at least {result['target_speedup']:.1f}x with 2 workers: {met}. The two summaries are "

@@ -27,7 +27,8 @@ def parallel_trials_lines(path: Path | None) -> list[str]:
                   f"({full['task_seconds']:.0f} task-seconds)."]
         extrapolated = full.get("extrapolated")
         if extrapolated:
-            lines += [f"Estimate for the whole full size (this case's full/quick ratio "
+            scope = "the whole full size" if result["cases"] == "all" else "the full size of this run's cases"
+            lines += [f"Estimate for {scope} (this case's full/quick ratio "
                       f"{extrapolated['ratio_full_to_quick']:.1f}x applied to the quick run's task-seconds, at the "
                       f"measured 2-worker efficiency {full['efficiency_2_workers']:.2f}): about "
                       f"{extrapolated['task_seconds'] / 3600:.1f} task-hours, "

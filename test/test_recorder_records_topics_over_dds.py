@@ -69,6 +69,17 @@ def _salvaged(path: Path) -> int:
         return error.salvaged
 
 
+def _written_rows(bag: Path) -> int:
+    """Messages the in-process recorder has flushed to its sqlite3 bag so far (0 before the file exists)."""
+    import sqlite3
+
+    try:
+        with sqlite3.connect(f"file:{next(bag.glob('*.db3'))}?mode=ro", uri=True, timeout=0.1) as db:
+            return db.execute("SELECT COUNT(*) FROM messages").fetchone()[0]
+    except (StopIteration, sqlite3.Error):
+        return 0
+
+
 def _assert_consecutive(counts: list[int]) -> None:
     assert counts, "no counter messages recorded"
     assert counts == list(range(counts[0], counts[0] + len(counts)))
@@ -91,9 +102,11 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     in_process.start()
     try:
         deadline = time.monotonic() + 30
-        # messages on disk from `interrupted` too: its stop handler is installed (it is, before the bag opens)
+        # messages on disk from `interrupted` too: its stop handler is installed (it is, before the bag opens);
+        # and from the in-process recorder, whose discovery in this busy test process may come later
         while time.monotonic() < deadline and (
             _salvaged(tmp_path / "killed") < 60 or _salvaged(tmp_path / "interrupted") == 0
+            or _written_rows(tmp_path / "inproc") == 0
         ):
             time.sleep(0.3)
         time.sleep(0.5)

@@ -20,18 +20,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from improper_ros.experiments.paper.pipeline import run_paper
+from improper_ros.experiments.paper.pipeline import run_paper, without_timings
 from improper_ros.experiments.trials.engine import default_workers
 
 TARGET_SPEEDUP = 1.7
-
-
-def _strip(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: _strip(v) for k, v in value.items() if k not in ("seconds", "cpu_seconds", "engine")}
-    if isinstance(value, list):
-        return [_strip(v) for v in value]
-    return value
 
 
 def timed_run(size: str, workers: int, cases: list[str] | None, tables: bool = True) -> tuple[float, dict[str, Any]]:
@@ -57,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
         "command": "python " + " ".join(["bench/parallel_trials.py", *(argv if argv is not None else sys.argv[1:])]),
         "size": args.size, "cases": args.cases or "all", "tables": not args.no_tables, "cpus": default_workers(),
         "wall_seconds": {"1": one_seconds, "2": two_seconds}, "speedup": one_seconds / two_seconds,
-        "target_speedup": TARGET_SPEEDUP, "identical": _strip(one) == _strip(two),
+        "target_speedup": TARGET_SPEEDUP, "identical": without_timings(one) == without_timings(two),
         "tasks": one["engine"]["tasks"], "task_seconds": {"1": one["engine"]["task_seconds"],
                                                            "2": two["engine"]["task_seconds"]},
         "case_task_seconds": {name: case["seconds"] for name, case in one["cases"].items()},

@@ -1,15 +1,14 @@
-"""Comparing two `experiment paper` summaries: equal in everything but the timings and the engine's report."""
+"""Helpers of the trial-engine tests: a summary without timings, the finished tasks in a trial cache."""
 
 from __future__ import annotations
 
-from typing import Any
+from pathlib import Path
 
-TIMINGS = ("seconds", "cpu_seconds", "engine")
+from improper_ros.experiments.paper.pipeline import without_timings
+
+__all__ = ["cached_tasks", "without_timings"]
 
 
-def without_timings(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {k: without_timings(v) for k, v in value.items() if k not in TIMINGS}
-    if isinstance(value, list):
-        return [without_timings(v) for v in value]
-    return value
+def cached_tasks(cache: Path) -> int:
+    """Finished tasks in a trial cache (not the temporary files of one being written)."""
+    return sum(1 for p in cache.glob("*/*") if p.suffix in (".npz", ".json") and not p.name.startswith("."))

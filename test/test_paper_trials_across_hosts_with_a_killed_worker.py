@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from multi_host_network import bridged_hosts, namespaces_unavailable
-from paper_summaries import without_timings
+from paper_summaries import cached_tasks, without_timings
 from requirements import unavailable
 
 PORT = 8786
@@ -27,10 +27,6 @@ def _require_namespaces() -> None:
     reason = namespaces_unavailable()
     if reason is not None:
         unavailable(f"multi-host test needs network namespaces: {reason}")
-
-
-def _entries(cache: Path) -> int:
-    return sum(1 for p in cache.glob("*/*") if p.suffix in (".npz", ".json") and not p.name.startswith("."))
 
 
 def _start(command: list[str], log: Path) -> subprocess.Popen:
@@ -64,7 +60,7 @@ def test_paper_trials_across_three_hosts_survive_a_killed_worker(tmp_path: Path)
                             tmp_path / "client.log")
             processes["client"] = client
             deadline = time.monotonic() + 240
-            while _entries(out / ".trials") < 15:
+            while cached_tasks(out / ".trials") < 15:
                 assert client.poll() is None, (tmp_path / "client.log").read_text()[-2000:]
                 assert time.monotonic() < deadline, "no 15 tasks finished in 240 s"
                 time.sleep(0.05)

@@ -17,16 +17,11 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from paper_summaries import without_timings
+from paper_summaries import cached_tasks, without_timings
 
 
 def _paper(out: Path, *extra: str) -> list[str]:
     return [sys.executable, "-m", "improper_ros.experiments.cli.paper", "--out", str(out), "--tiny", "--quiet", *extra]
-
-
-def _entries(cache: Path) -> int:
-    """Finished tasks in the cache (not the temporary files of one being written)."""
-    return sum(1 for p in cache.glob("*/*") if p.suffix in (".npz", ".json") and not p.name.startswith("."))
 
 
 def _summary(out: Path) -> dict[str, Any]:
@@ -58,7 +53,7 @@ def test_a_killed_run_restarted_runs_only_what_is_missing(one_worker: dict[str, 
     cache = tmp_path / ".trials"
     deadline = time.monotonic() + 240
     try:
-        while _entries(cache) < 20:
+        while cached_tasks(cache) < 20:
             assert run.poll() is None, "the run ended before it could be killed midway"
             assert time.monotonic() < deadline, "the run cached no 20 trials in 240 s"
             time.sleep(0.05)
@@ -66,12 +61,12 @@ def test_a_killed_run_restarted_runs_only_what_is_missing(one_worker: dict[str, 
         os.killpg(run.pid, signal.SIGKILL)  # the client and its worker processes, mid-run
         run.wait()
     assert not (tmp_path / "summary.json").exists()
-    kept = _entries(cache)
+    kept = cached_tasks(cache)
     total = one_worker["engine"]["tasks"]
     assert 20 <= kept < total
 
     subprocess.run(_paper(tmp_path, "--workers", "1"), check=True, timeout=300)
     resumed = _summary(tmp_path)
-    assert resumed["engine"]["cached"] == kept
+    assert resumed["engine"]["cached"] == kept and resumed["engine"]["refused_cache_entries"] == []
     assert resumed["engine"]["ran"] == total - kept
     assert without_timings(resumed) == without_timings(one_worker)

@@ -251,6 +251,7 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
         table_outcomes = {name: first for name, (first, _) in zip(table_tasks, done[len(plans):], strict=True)}
         ran, where = engine.ran, engine.where
         hits = engine.cache.hits if engine.cache is not None else 0
+        refused = engine.cache.rejected if engine.cache is not None else []
     all_outcomes = [o for first, second in done for o in (*first, *second)]
     for name, result in results.items():
         plot_case(result, out / f"{name}.png")
@@ -262,6 +263,18 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     # the workers' CPU time: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = sum(o.cpu_seconds for o in all_outcomes)
     summary["engine"] = {"where": where, "tasks": ran + hits, "ran": ran, "cached": hits,
-                         "task_seconds": sum(o.seconds for o in all_outcomes)}
+                         "refused_cache_entries": refused, "task_seconds": sum(o.seconds for o in all_outcomes)}
     write_report(summary, out)
     return summary
+
+
+TIMINGS = ("seconds", "cpu_seconds", "engine")
+
+
+def without_timings(value: Any) -> Any:
+    """A summary with its timings and the engine's report taken out: what must not depend on the workers."""
+    if isinstance(value, dict):
+        return {k: without_timings(v) for k, v in value.items() if k not in TIMINGS}
+    if isinstance(value, list):
+        return [without_timings(v) for v in value]
+    return value

@@ -70,6 +70,7 @@ class Harness:
         self.learning: list[tuple[float, dict[str, float]]] = []
         self.diagnostics: dict[str, str] = {}
         self.diagnostics_at = 0.0  # monotonic receipt time of the latest /diagnostics
+        self.diagnostics_history: list[tuple[float, dict[str, str]]] = []  # every mixer status, in order
         self.publish_rewards = True
         self.publish_states = True  # False: the environment falls silent (no state, no reward)
         self.lock_values: dict[str, bool | None] = {topic: None for topic in locks}  # None: silent
@@ -122,6 +123,7 @@ class Harness:
                 with self.lock:
                     self.diagnostics = {kv.key: kv.value for kv in status.values}
                     self.diagnostics_at = time.monotonic()
+                    self.diagnostics_history.append((self.diagnostics_at, self.diagnostics))
 
     def values_between(self, start: float, end: float = float("inf")) -> set[int]:
         with self.lock:

@@ -95,13 +95,32 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         dead = time.monotonic()
         harness.wait_for(lambda: harness.diagnostic("fresh_c0") == harness.diagnostic("fresh_c1") == "False", 5.0,
                          "diagnostics of the silence")
-        # forwarded just before the kill; now watched over a second of ticks the mixer counts as silent
-        # (waited for, as the shared machine may slow the 1 Hz diagnostics and the ticks down)
-        silent_before = int(harness.diagnostic("silent_ticks"))
+        # forwarded just before the kill; now a second of ticks, from one /diagnostics to a later one, all
+        # silent (both counts from the same two messages: CI once saw 33 of >= 50 when they were read apart)
+        counts = ("ticks", "silent_ticks", "forwarded", "stale_forwarded", "masked_ticks", "overridden_ticks")
+        since = time.monotonic()
+
+        def silent_second() -> dict[str, int] | None:
+            with harness.lock:
+                history = [d for t, d in harness.diagnostics_history if t > since]
+            for i, before in enumerate(history):
+                for after in history[i + 1:]:
+                    delta = {key: int(after[key]) - int(before[key]) for key in counts}
+                    if delta["ticks"] >= STATE_HZ:
+                        if delta["silent_ticks"] == delta["ticks"]:
+                            return delta
+                        seen.append(delta)
+                        break
+            return None
+        seen: list[dict[str, int]] = []
+        try:
+            delta = harness.wait_for(silent_second, 15.0, "a second of ticks, all silent")
+        except AssertionError as error:
+            raise AssertionError(f"{error}; the seconds watched: {seen[-3:]}") from None
+        assert delta["forwarded"] == delta["stale_forwarded"] == 0
         _, watched = harness.ticking(int(STATE_HZ))
         assert not harness.values_between(dead + TIMEOUT + TICK + LATENCY, watched), (
             "a dead controller's command was forwarded")
-        assert int(harness.diagnostic("silent_ticks")) >= silent_before + STATE_HZ * 0.9, "the mixer ticks in silence"
         assert mix.alive(), "the mixer must survive losing every controller"
         assert harness.diagnostic("stale_forwarded") == "0"
     finally:

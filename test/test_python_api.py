@@ -111,6 +111,7 @@ def test_learn_mixture_honours_restarts_and_returns_the_run() -> None:
     assert result.episodes == len(result.episode_lengths) == len(result.terminated) >= 1
     # the chain pays 1 once, at the goal: every ended episode terminated there with return 1
     assert np.all(result.terminated) and np.all(result.episode_returns == 1.0)
+    assert result.returns is result.episode_returns  # the name Evaluation uses
     np.testing.assert_allclose(result.final_probabilities, result.probabilities[-1])
     again = learn_mixture(ChainEnv(0), None, make_learner(SPGEConfig(), 2, 10), steps=300, seed=0)
     np.testing.assert_array_equal(again.probabilities, result.probabilities)

@@ -93,6 +93,11 @@ class MixtureResult:
     def episodes(self) -> int:
         return len(self.episode_returns)
 
+    @property
+    def returns(self) -> np.ndarray:
+        """The ended episodes' returns (episode_returns), by the name Evaluation uses."""
+        return self.episode_returns
+
 
 @dataclass
 class Evaluation:

@@ -138,3 +138,12 @@ def test_evaluate_mixture_tells_the_better_policy() -> None:
         learn_mixture(Corridor(), policies, make_learner("spge", 3, 1), steps=10)
     with pytest.raises(ValueError, match="sum to 1"):
         evaluate_mixture(Corridor(), policies, [0.5, 0.6], episodes=1)
+
+
+def test_a_learner_made_for_other_states_is_refused_before_any_step() -> None:
+    """A learner for 3-value states on the 10-state chain: one ValueError naming both sizes and the fix,
+    where the learner's matmul would otherwise fail mid-rollout; the right size learns."""
+    with pytest.raises(ValueError, match=r"states of 3 values, but the env's observations flatten to 10: "
+                                         r"make_learner\(\.\.\., state_dim=10\)"):
+        learn_mixture(ChainEnv(0), None, make_learner("nac", 2, 3), steps=10, seed=0)
+    assert learn_mixture(ChainEnv(0), None, make_learner("nac", 2, 10), steps=10, seed=0).steps[-1] == 10

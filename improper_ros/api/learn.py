@@ -136,6 +136,10 @@ def learn_mixture(
     elif policies is not None and len(learner.probabilities()) != len(policies):
         raise ValueError(f"the learner mixes {len(learner.probabilities())} controllers, but {len(policies)} "
                          "policies were given")
+    learned_dim = getattr(learner, "state_dim", None)
+    if learned_dim is not None and learned_dim != recorder.state_dim:
+        raise ValueError(f"the learner was made for states of {learned_dim} values, but the env's observations "
+                         f"flatten to {recorder.state_dim}: make_learner(..., state_dim={recorder.state_dim})")
     rollout = run_rollout(recorder, learner, UniformStream(seed), steps=steps, episodes=episodes,
                           restarts=np.random.default_rng(seed + 13), record_every=record_every)
     returns, lengths, terminated = _ended(recorder.log)

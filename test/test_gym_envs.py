@@ -106,3 +106,20 @@ def test_learn_mixture_takes_a_gymnasium_env_and_policies() -> None:
     result = learn_mixture(env, [chain_policy(0, draws), chain_policy(1, draws)], "spge", steps=2000, seed=0)
     assert result.episodes > 10 and np.all(result.episode_returns == 1.0)
     assert result.probabilities.shape[1] == 2 and result.steps[-1] == 2000
+
+
+def test_discrete_and_tuple_observations_reach_the_learner_as_gymnasium_flattens_them() -> None:
+    """FrozenLake's Discrete(16) cell is one-hot (16 values, not a cell number a linear critic would
+    rank), Blackjack's Tuple of three Discretes 32 + 11 + 2 = 45 one-hot values; a Box stays as it is."""
+    lake = PoliciesOnEnv(gymnasium.make("FrozenLake-v1"), [lambda o: 1, lambda o: 2], seed=0)
+    start = lake.reset()
+    assert lake.state_dim == 16 and start.shape == (16,) and start[0] == 1.0 and start.sum() == 1.0
+    _, state, _, _ = lake.step(0)
+    assert state.shape == (16,) and state.sum() == 1.0
+    cards = PoliciesOnEnv(gymnasium.make("Blackjack-v1"), [lambda o: 0, lambda o: 1], seed=0)
+    assert cards.state_dim == 45 and cards.reset().sum() == 3.0
+    pole = PoliciesOnEnv(gymnasium.make("CartPole-v1"), [lambda o: 0], seed=0)
+    observation, _ = gymnasium.make("CartPole-v1").reset(seed=0)
+    np.testing.assert_array_equal(pole.reset(), observation.astype(float))
+    result = learn_mixture(gymnasium.make("FrozenLake-v1"), [lambda o: 1, lambda o: 2], "nac", steps=300, seed=0)
+    assert result.steps[-1] == 300 and result.episodes >= 1

@@ -21,6 +21,20 @@ def flat(observation: Any) -> np.ndarray:
     return np.asarray(observation, dtype=float).ravel()
 
 
+def flattener(space: Any) -> Callable[[Any], np.ndarray]:
+    """flat, or for a gymnasium space other than a Box (Discrete, Tuple, Dict, ...) gymnasium's own
+    flattening (one-hot for Discrete): a linear critic on a raw cell index would order cells by number."""
+    if space is None:
+        return flat
+    try:
+        from gymnasium import spaces
+    except ImportError:  # a duck-typed env without gymnasium: its observations are arrays
+        return flat
+    if not isinstance(space, spaces.Space) or isinstance(space, spaces.Box):
+        return flat
+    return lambda observation: np.asarray(spaces.flatten(space, observation), dtype=float).ravel()
+
+
 class PoliciesOnEnv:
     """A gymnasium-style env driven by base policy m at each step: step(m) -> (r, s', terminated, truncated)."""
 
@@ -33,7 +47,8 @@ class PoliciesOnEnv:
         self.policies = list(policies)
         self._seed = seed  # the first reset's; later resets continue the env's own generator
         self._observation: Any = None
-        self.state_dim = flat(self._reset()[0]).size
+        self._flat = flattener(getattr(env, "observation_space", None))
+        self.state_dim = self._flat(self._reset()[0]).size
         self._fresh = True  # that first reset's start is the first episode's
 
     def _reset(self) -> tuple[Any, dict]:
@@ -47,15 +62,15 @@ class PoliciesOnEnv:
     def reset(self) -> np.ndarray:
         if self._fresh:
             self._fresh = False
-            return flat(self._observation)
-        return flat(self._reset()[0])
+            return self._flat(self._observation)
+        return self._flat(self._reset()[0])
 
     def step(self, controller: int) -> tuple[float, np.ndarray, bool, bool]:
         result = self.env.step(self.policies[controller](self._observation))
         if len(result) != 5:
             raise ValueError("env.step must return (observation, reward, terminated, truncated, info)")
         self._observation, reward, terminated, truncated, _ = result
-        return float(reward), flat(self._observation), bool(terminated), bool(truncated)
+        return float(reward), self._flat(self._observation), bool(terminated), bool(truncated)
 
 
 @dataclass

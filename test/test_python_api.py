@@ -65,6 +65,14 @@ def test_misspelt_settings_are_refused_with_the_nearest_names() -> None:
         make_learner("nca", 2, 2)
 
 
+def test_a_batch_size_that_is_not_a_whole_number_is_refused() -> None:
+    """actor_batch 2.5 would compare as "3 rows" and cut every batch silently; a whole float is a count."""
+    for bad in (2.5, "50", True, float("inf"), 0):
+        with pytest.raises(ValueError, match="actor_batch must be a whole number at least 1"):
+            make_learner({"algorithm": "nac", "actor_batch": bad}, 2, 2)
+    assert make_learner({"algorithm": "nac", "actor_batch": 50.0}, 2, 2).config.actor_batch == 50.0
+
+
 def test_make_learner_takes_typed_configs_and_mappings() -> None:
     acil = make_learner(ACILConfig(actor_batch=7), 3, 2)
     assert isinstance(acil, ACIL) and acil.config.actor_batch == 7 and acil.addons == []

@@ -114,8 +114,10 @@ class ACILConfig:
         if not 0.0 <= self.discount < 1.0:
             raise ValueError(f"discount must be in [0, 1), got {self.discount!r}")
         for name in ("actor_batch", "critic_batch", "critic_iterations"):
-            if int(getattr(self, name)) < 1:
-                raise ValueError(f"{name} must be at least 1, got {getattr(self, name)!r}")
+            value = getattr(self, name)
+            whole = isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+            if not (whole and float(value).is_integer() and value >= 1):  # 2.5 would cut batches silently
+                raise ValueError(f"{name} must be a whole number at least 1, got {value!r}")
 
 
 @dataclass

@@ -44,7 +44,10 @@ def _tmp_prefix(target: Path) -> str:
 
 
 def save_checkpoint(path: str | os.PathLike, payload: dict[str, Any]) -> None:
+    """Write payload atomically to path. NotOurCheckpoint, writing nothing, when path now holds what the
+    mixer did not write (a folder, or a user's file put there while it ran); OSError when it cannot write."""
     target = Path(path)
+    check_replaceable(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     tmp = target.with_name(f"{_tmp_prefix(target)}{os.getpid()}")
     # serialise first: a payload that cannot be written must not leave a half file
@@ -62,6 +65,26 @@ def save_checkpoint(path: str | os.PathLike, payload: dict[str, Any]) -> None:
     for leftover in target.parent.glob(f"{_tmp_prefix(target)}*"):
         # a crashed writer's partial file (another pid); ours was renamed away
         leftover.unlink(missing_ok=True)
+
+
+def check_replaceable(target: Path) -> None:
+    """NotOurCheckpoint unless target is absent or ours (our format marker; or, read whole only then,
+    a checkpoint from before the marker, or one of ours that is damaged)."""
+    problem = foreign_path_problem(target)
+    if problem is not None:
+        raise NotOurCheckpoint(problem)
+    try:
+        with open(target, "rb") as f:
+            if f.read(len(FORMAT_PREFIX)) == FORMAT_PREFIX:
+                return
+    except FileNotFoundError:
+        return
+    except OSError as error:
+        raise NotOurCheckpoint(f"cannot be read ({error.strerror})") from None
+    try:
+        load_checkpoint(target)
+    except CheckpointError:
+        return
 
 
 def foreign_path_problem(path: str | os.PathLike) -> str | None:

@@ -39,7 +39,7 @@ from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL
 from improper_ros.core.acil_variants import reconfigure
-from improper_ros.core.checkpoint import save_checkpoint
+from improper_ros.core.checkpoint import NotOurCheckpoint, save_checkpoint
 from improper_ros.core.decision_chain import decision_discount
 from improper_ros.core.learners import make_learner
 from improper_ros.core.mixer_core import Decision, MixerCore
@@ -530,15 +530,25 @@ class MixerNode(CheckedParameters, LifecycleNode):
 
     def save_checkpoint(self) -> bool:
         path = self._p("checkpoint_path")
+        self.save_problem = "no checkpoint_path or nothing learned yet"
         if not path or self.core is None or self.core.learner is None:
             return False
-        save_checkpoint(path, {**self.core.checkpoint(self._p("algorithm")), "saved_at": time.time()})
-        self.saved_at_tick = self.core.counters.ticks
-        return True
+        # the path may change under a running mixer: then it keeps mixing and learning, and writes nothing
+        try:
+            save_checkpoint(path, {**self.core.checkpoint(self._p("algorithm")), "saved_at": time.time()})
+        except NotOurCheckpoint as error:
+            self.save_problem = f"checkpoint {path} not saved: it {error}"
+        except OSError as error:
+            self.save_problem = f"checkpoint {path} not saved: {error.strerror or error}"
+        else:
+            self.saved_at_tick = self.core.counters.ticks
+            return True
+        self.get_logger().error(self.save_problem, throttle_duration_sec=10.0)
+        return False
 
     def _on_save(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
         response.success = self.save_checkpoint()
-        response.message = "saved" if response.success else "no checkpoint_path or nothing learned yet"
+        response.message = "saved" if response.success else self.save_problem
         return response
 
     def _on_reset(self, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:

@@ -105,6 +105,8 @@ CASES = [
     ("mixer_node", ["-p", "controllers:=[a,b]", "-p", "critic_batch:=100000", "-p", "critic_iterations:=100000"],
      ["critic_batch", "10000000050 transitions", "whole_cycle", "max_cycle_rows = 100000"]),
     ("mixer_node", ["-p", "max_cycle_rows:=0"], ["max_cycle_rows", "= 0", "[1, 100000000]"]),
+    ("mixer_node", ["-p", "controllers:=[a,b]", "-p", "truncated_topic:=truncated"],
+     ["truncated_topic", "'truncated' needs done_topic"]),
     # an explicit twist type against use_stamped, with nothing to convert; no twist at all for a twist_mux
     ("mixer_node", ["-p", "command_type:=geometry_msgs/msg/Twist", "-p", "use_stamped:=true"],
      ["use_stamped", "true", "geometry_msgs/msg/Twist", "use_stamped: false"]),

@@ -289,6 +289,8 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     _check_learner(changes, merged, controllers or [""], algorithm)
     for name in ("command_limits", "state_limits", "reward_limits"):
         _check_limits(name, merged[name])
+    if merged["truncated_topic"] and not merged["done_topic"]:  # a cut is an episode end: done says when
+        raise ValueError(f"truncated_topic {merged['truncated_topic']!r} needs done_topic; set both, or neither")
     if not (math.isfinite(merged["command_timeout"]) and merged["command_timeout"] > 0):
         raise ValueError("command_timeout must be a positive number of seconds")
     timeouts = parse_controller_timeouts(merged["controller_timeouts"])

@@ -10,6 +10,7 @@ from __future__ import annotations
 import contextlib
 import threading
 import time
+from collections.abc import Callable, Sequence
 from datetime import datetime
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,9 @@ DEMO_TOPICS = [
     "/state", "/reward", "/command", "/mixer/probabilities", "/mixer/selected", "/mixer/learning",
     "/controllers/serve0/command", "/controllers/serve1/command", "/diagnostics",
 ]
+
+# the mixer's outputs the report is made of
+RECORDED_OUTPUTS = ("/mixer/probabilities", "/mixer/selected", "/mixer/learning", "/command")
 
 
 def new_run_dir(root: Path) -> Path:
@@ -42,10 +46,12 @@ def new_run_dir(root: Path) -> Path:
 def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs: Path, domain_id: int,
                       seed: int = 0, storage: str = "mcap", params_file: Path | None = None,
                       mixer_parameters: dict[str, str] | None = None,
-                      sim_parameters: dict[str, str] | None = None) -> NodeProcess:
+                      sim_parameters: dict[str, str] | None = None,
+                      graph_ready: Callable[[], None] | None = None) -> NodeProcess:
     """Recorder, serve0, serve1 and the mixer, then queue_sim (returned) once they are up; each
     started process is appended to `processes` at once, so the caller can stop them on any failure.
-    mixer_parameters / sim_parameters: -p name:=value on top of the params file."""
+    mixer_parameters / sim_parameters: -p name:=value on top of the params file. graph_ready: called
+    before queue_sim starts, to wait until the graph shows what must be matched."""
     params = ["--params-file", str(params_file or package_config("queue_demo.yaml"))]
     processes.append(NodeProcess("recorder_node", [
         "-p", f"topics:=[{', '.join(DEMO_TOPICS)}]", "-p", f"output:={bag}",
@@ -56,6 +62,8 @@ def start_queue_graph(processes: list[NodeProcess], steps: int, bag: Path, logs:
     processes.append(NodeProcess("mixer_node", [*params, "-p", f"seed:={seed}", *parameter_args(mixer_parameters)],
                                  domain_id, logs / "mixer.log", "mixer"))
     time.sleep(2.0)  # let the recorder discover every topic before the first state
+    if graph_ready is not None:
+        graph_ready()
     # the recorder hears `state` too: wait for all four listeners, or slot 0 can reach the
     # recorder but not a controller and the loop stalls for a resend_period (seen in CI)
     sim = NodeProcess("queue_sim_node", [*params, "-p", f"max_steps:={steps}", "-p", f"seed:={seed}",
@@ -82,7 +90,8 @@ def run_queue_demo(steps: int, root: Path, domain_id: int, seed: int = 0, storag
     counter = TickCounter(domain_id)
     try:
         sim = start_queue_graph(processes, steps, run / "bag", logs, domain_id, seed, storage,
-                                mixer_parameters=mixer_parameters, sim_parameters=sim_parameters)
+                                mixer_parameters=mixer_parameters, sim_parameters=sim_parameters,
+                                graph_ready=lambda: counter.wait_for_recorded_outputs(RECORDED_OUTPUTS))
         started = time.monotonic()
         with tqdm(total=steps, desc="queue demo", unit="step", mininterval=1.0) as bar:
             while sim.alive():
@@ -129,6 +138,17 @@ class TickCounter:
         self._executor.add_node(self._node)
         self._thread = threading.Thread(target=self._spin, daemon=True)
         self._thread.start()
+
+    def wait_for_recorded_outputs(self, topics: Sequence[str], timeout: float = 20.0) -> None:
+        """Until each topic has a publisher and a subscriber (the mixer and the recorder) in this
+        node's view of the graph: on a loaded machine discovery can outlast the fixed wait, and what
+        the mixer publishes before the recorder matches is not in the bag. After `timeout` the demo
+        goes on (the report says what the bag holds)."""
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if all(self._node.count_publishers(t) and self._node.count_subscribers(t) for t in topics):
+                return
+            time.sleep(0.1)
 
     def _on_diagnostics(self, msg: Any) -> None:
         for status in msg.status:

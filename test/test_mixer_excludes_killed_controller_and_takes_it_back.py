@@ -96,7 +96,8 @@ def test_all_controllers_dead_means_silence_not_a_crash(tmp_path: Path) -> None:
         harness.wait_for(lambda: harness.diagnostic("fresh_c0") == harness.diagnostic("fresh_c1") == "False", 5.0,
                          "diagnostics of the silence")
         # forwarded just before the kill; now a second of ticks, from one /diagnostics to a later one, all
-        # silent (both counts from the same two messages: CI once saw 33 of >= 50 when they were read apart)
+        # silent, both counts from the same two messages (CI once counted 33 silent in >= 50 ticks, the
+        # counts read from three messages; the failure now prints every count of the seconds watched)
         counts = ("ticks", "silent_ticks", "forwarded", "stale_forwarded", "masked_ticks", "overridden_ticks")
         since = time.monotonic()
 

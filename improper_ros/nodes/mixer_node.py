@@ -32,7 +32,6 @@ import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
-from rclpy.duration import Duration
 from rclpy.lifecycle import LifecycleNode
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, Float64, Float64MultiArray, Int32
@@ -96,9 +95,6 @@ LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durabi
 # seconds a newly named controller may take to come up before the log calls it stale
 NAMING_GRACE = 5.0
 DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
-# seconds a stopping mixer waits for its readers to acknowledge the learning topics (a dead reader
-# keeps it waiting this long at most)
-FLUSH_TIMEOUT = 2.0
 
 
 class MixerNode(CheckedParameters, LifecycleNode):
@@ -564,24 +560,8 @@ class MixerNode(CheckedParameters, LifecycleNode):
         return response
 
 
-    def flush_learning_outputs(self, timeout: float = FLUSH_TIMEOUT) -> None:
-        """Before shutdown: wait (bounded) until every reliable reader has acknowledged the learning
-        topics; a reader lagging behind (a recorder on a loaded machine) lost the unacknowledged tail
-        when the node went away."""
-        deadline = time.monotonic() + timeout
-        for publisher in (self.selected_pub, self.probabilities_pub, self.learning_pub):
-            left = deadline - time.monotonic()
-            if left <= 0 or not publisher.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9))):
-                return
-
-
-def _before_destroy(node: MixerNode) -> None:
-    node.save_checkpoint()
-    node.flush_learning_outputs()
-
-
 def main(args: list[str] | None = None) -> None:
-    run_node(MixerNode, args, before_destroy=_before_destroy)
+    run_node(MixerNode, args, before_destroy=lambda node: node.save_checkpoint())
 
 
 if __name__ == "__main__":

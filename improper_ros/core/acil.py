@@ -216,16 +216,8 @@ class ACIL:
         # P_bar restarts the actor's samples only; Alg. 3's critic samples follow P
         return 1.0 - self.config.discount if self.config.restart == "rho" and self.phase == "actor" else 0.0
 
-    def observe(
-        self,
-        state: np.ndarray,
-        controller: int,
-        reward: float,
-        next_state: np.ndarray,
-        probs_used: np.ndarray | None = None,
-        done: bool = False,
-        truncated: bool = False,
-    ) -> None:
+    def observe(self, state: np.ndarray, controller: int, reward: float, next_state: np.ndarray,
+                probs_used: np.ndarray | None = None, done: bool = False, truncated: bool = False) -> None:
         # a row's last field is "terminated": only a terminal s' has no value to bootstrap from
         self._rows.append((state, controller, reward, next_state, probs_used, done and not truncated))
         self._state = next_state

@@ -178,6 +178,52 @@ def check_spge_state(state: Any, num_controllers: int) -> None:
         check_rng_state(state["rng"], "learner.rng")
 
 
+def check_blocks_state(state: Any, num_controllers: int) -> None:
+    """Blocks.state_dict(): theta, its average and the pair's direction of M; the pair in progress."""
+    fields = ("theta", "average", "direction", "mode", "sign", "turn", "turn_length", "sums", "counts",
+              "episode_return", "episode_steps", "feature_sums", "baseline", "mean_square", "updates", "steps", "rng",
+              "fingerprint")
+    state = _check_object(state, "learner", fields[:3], fields[3:])
+    for name in fields[:3]:
+        check_floats(state[name], f"learner.{name}", num_controllers)
+    if state.get("mode", "ticks") not in ("ticks", "episodes"):
+        raise _fail("learner.mode", "ticks or episodes", state.get("mode"))
+    if type(state.get("sign", 1)) is not int or state.get("sign", 1) not in (1, -1):
+        raise _fail("learner.sign", "1 or -1", state.get("sign"))
+    for counter in ("turn", "turn_length", "episode_steps", "updates", "steps"):
+        check_int(state.get(counter, 0), f"learner.{counter}")
+    check_floats(state.get("sums", [0.0, 0.0]), "learner.sums", 2)
+    counts = state.get("counts", [0, 0])
+    if not isinstance(counts, list) or len(counts) != 2:
+        raise _fail("learner.counts", "a list of 2 integers", counts)
+    for i, count in enumerate(counts):
+        check_int(count, f"learner.counts[{i}]")
+    check_float(state.get("episode_return", 0.0), "learner.episode_return")
+    sums = state.get("feature_sums", [])
+    if not isinstance(sums, list) or len(sums) not in (0, 2):
+        raise _fail("learner.feature_sums", "[] or two lists of finite numbers", sums)
+    for i, row in enumerate(sums):
+        check_floats(row, f"learner.feature_sums[{i}]", len(sums[0]))
+    baseline = _check_object(state.get("baseline", {}), "learner.baseline", (), ("averages", "gram", "moment"))
+    if baseline:
+        moment = check_floats(baseline.get("moment"), "learner.baseline.moment")
+        gram = baseline.get("gram")
+        if not isinstance(gram, list) or len(gram) != len(moment):
+            raise _fail("learner.baseline.gram", f"{len(moment)} rows", gram)
+        for i, row in enumerate(gram):
+            check_floats(row, f"learner.baseline.gram[{i}]", len(moment))
+        if baseline.get("averages") is not None:
+            if not isinstance(baseline["averages"], list):
+                raise _fail("learner.baseline.averages", "a list of rows", baseline["averages"])
+            for i, row in enumerate(baseline["averages"]):
+                check_floats(row, f"learner.baseline.averages[{i}]")
+    check_float(state.get("mean_square", 0.0), "learner.mean_square", low=0.0)
+    if not isinstance(state.get("fingerprint", {}), dict):
+        raise _fail("learner.fingerprint", "an object", state.get("fingerprint"))
+    if state.get("rng"):
+        check_rng_state(state["rng"], "learner.rng")
+
+
 def check_exp3_state(state: Any, num_controllers: int) -> None:
     """Exp3.state_dict(): log-weights of M; the reward range seen (+-Infinity before the first reward)."""
     state = _check_object(state, "learner", ("log_weights", "steps", "low", "high"))
@@ -200,7 +246,7 @@ def check_fixed_state(state: Any, num_controllers: int) -> None:
 
 LEARNER_CHECKS: Mapping[str, Callable[[Any, int], None]] = {
     "nac": check_acil_state, "ac": check_acil_state, "spge": check_spge_state,
-    "exp3": check_exp3_state, "fixed": check_fixed_state,
+    "exp3": check_exp3_state, "fixed": check_fixed_state, "blocks": check_blocks_state,
 }
 MIXER_FIELDS = ("controllers", "algorithm", "learner", "rng", "tick", "ticks")
 

@@ -69,7 +69,8 @@ class Learner(Protocol):
         last state of it, and the next transition starts afresh. truncated says
         the episode was cut (a time limit), not ended in a terminal state:
         next_state still has a value, so a learner bootstraps through it
-        (truncated implies done). The episode terminated when done and not truncated.
+        (truncated implies done). The episode terminated when done and not truncated: a caller
+        whose step both terminated and was cut passes truncated=False (termination wins).
         """
 
     def resize(self, theta: Sequence[float]) -> None:

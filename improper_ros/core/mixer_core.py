@@ -18,6 +18,14 @@ Safety rules, per DESIGN.md:
   (a fallback is a twist_mux input below the mixture: it wins while the
   mixture has nothing fresh). A stale command is never forwarded
   (`stale_forwarded` counts violations of that guard and must stay 0).
+- The same holds when fresh controllers exist but pi gives them no positive
+  probability together (a one-hot or fixed mixture whose controller is stale
+  or late, a softmax that underflowed to 0 for every fresh one, a restriction):
+  the tick forwards nothing and is learned from by no transition, counted in
+  `zero_probability_ticks`; a learner whose probabilities are not finite (a
+  diverged theta) likewise, in `invalid_probability_ticks`. Neither raises:
+  the mixture counts as having nothing fresh (`has_fresh_controller`), so
+  `mixer/active` says idle and an input below it may win.
 - Arbitration (twist_mux's priorities and locks, core/arbitration.py) is the
   `gate`: asked at every decision, it says whether the mixture may forward
   now or who holds it off (an override input that wins, or a lock that masks
@@ -38,10 +46,32 @@ Safety rules, per DESIGN.md:
 - Dwell (`hold_ticks` k): a sampled controller is kept for k consecutive
   ticks while it stays fresh; the learner sees one transition per k-tick
   decision (core/decision_chain.py). k = 1 samples every tick.
+- Timer-mode forwarding (`forwarding`). `on_arrival` (default): the tick
+  decides which controller the mixture uses until the next tick, and that
+  controller's own messages are forwarded as they arrive (`on_command`
+  returns them), as twist_mux forwards its winning input: a follower behind a
+  one-hot mixture reaches the actuator at its own rate and with one hop of
+  latency, as it would alone. At the tick itself the chosen controller's
+  latest message is forwarded once if it is not already the mixture's last
+  output (it is after a tick that kept the controller, so nothing is sent
+  twice; after a switch, the new controller drives from the tick on instead
+  of up to one of its periods later). The learner's transitions stay one per
+  tick, and each forwarded message is a Decision of its tick (`arrival`), so
+  a log can tie every message to the tick's sampled probabilities.
+  `per_tick`: sample-and-hold, the chosen controller's latest message once
+  per tick, for an actuator that wants commands at the tick rate. Lock-step
+  forwards each state's answer once in either case.
+- Guarded switch (`set_guard`, core/switch_guard.py). Until the guard's bound says the candidate is
+  better, the mixture is the trusted one (the learner, if any, still observes); every learned
+  transition is also the guard's, and each look goes to `on_guard_look`. At the switch the
+  candidate's learner (a loaded checkpoint) becomes the mixer's learner, or the mixer's own learner
+  (the online learner's answer was the candidate) starts driving. Arbitration stays above it: held
+  ticks reach neither the learner nor the guard.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -53,11 +83,21 @@ from improper_ros.core.checkpoint_schema import check_mixer_checkpoint
 from improper_ros.core.decision_chain import DecisionChain
 from improper_ros.core.episode_ends import EpisodeEndPairing
 from improper_ros.core.learner import Learner
-from improper_ros.core.mixture import restricted_probabilities, sample
+from improper_ros.core.mixture import INVALID, restricted_probabilities, sample, sampling_problem
 from improper_ros.core.pairing import CommandBuffer, Transition, TransitionAssembler
+from improper_ros.core.switch_guard import GuardLook, SwitchGuard
 from improper_ros.core.tick_window import TickWindowAssembler, check_aggregation
 
 INACTIVE = Hold("suspended", "the lifecycle state (not active)")
+
+
+FORWARDING = ("on_arrival", "per_tick")
+
+
+def check_forwarding(forwarding: str) -> str:
+    if forwarding not in FORWARDING:
+        raise ValueError(f"forwarding {forwarding!r} is not one of {', '.join(FORWARDING)}")
+    return forwarding
 
 
 @dataclass
@@ -65,14 +105,18 @@ class Decision:
     tick: int
     controller: int  # index into controllers
     probs_used: np.ndarray
-    command: Any
+    command: Any  # None: nothing to send now (timer, on_arrival: the controller's latest is already out)
+    arrival: bool = False  # a message forwarded on arrival for tick `tick`'s decision, not a new decision
 
 
 @dataclass
 class MixerCounters:
     ticks: int = 0
     forwarded: int = 0
-    silent_ticks: int = 0  # nothing fresh to forward
+    silent_ticks: int = 0  # nothing fresh to forward (including the two below)
+    zero_probability_ticks: int = 0  # fresh controllers, but pi gave them no positive probability together
+    invalid_probability_ticks: int = 0  # the learner's probabilities were NaN, infinite or negative
+    messages_forwarded: int = 0  # commands the mixture put out (timer on_arrival: several per decision)
     transitions: int = 0  # handed to the learner (decisions, with hold_ticks > 1)
     overridden_ticks: int = 0  # ticks an override input won over the mixture
     masked_ticks: int = 0  # ticks a lock masked the mixture
@@ -128,6 +172,7 @@ class MixerCore:
         hold_ticks: int = 1,
         discount: float = 0.9,
         reward_aggregation: str = "mean",
+        forwarding: str = "on_arrival",
     ) -> None:
         self._check_controllers(controllers)
         self.controllers = list(controllers)
@@ -148,6 +193,7 @@ class MixerCore:
         self.counters = MixerCounters()
         self.started = now
         self.lockstep = lockstep
+        self.forwarding = check_forwarding(forwarding)
         self.gate = gate
         self._held: Hold | None = None  # as of the latest tick, or since an override was forwarded
         # lock-step: commands forwarded (the mixture's and overrides'); the simulator steps once per command,
@@ -171,6 +217,14 @@ class MixerCore:
         # timer mode: (window start, window end, reward) of the latest tick transition handed to learning
         self.last_learned: tuple[float, float, float] | None = None
         self._window: tuple[float, float] | None = None  # the window that the opening tick just closed
+        # timer, on_arrival: the open tick's decision (controller, probabilities) whose messages go out on arrival
+        self._tick_choice: tuple[int, np.ndarray] | None = None
+        # the mixture's message last put out: (its controller's buffer, that buffer's message count); None after
+        # an override's or a zero command, or before any
+        self._on_output: tuple[CommandBuffer, int] | None = None
+        self.guard: SwitchGuard | None = None
+        self._candidate_learner: Learner | None = None  # a loaded checkpoint's, the mixer's learner after the switch
+        self.on_guard_look: Callable[[GuardLook], None] | None = None
 
     @staticmethod
     def _check_controllers(controllers: Sequence[str]) -> None:
@@ -217,11 +271,20 @@ class MixerCore:
         return self._held
 
     def has_fresh_controller(self, now: float) -> bool:
-        """Whether the mixture has a command it could forward: the mixture input's freshness."""
-        return any(
-            self.is_fresh(i, now) and (self.lockstep or self.buffers[i].latest() is not None)
-            for i in range(len(self.controllers))
-        )
+        """Whether the mixture has a command it could forward: the mixture input's freshness.
+
+        A fresh controller counts only if pi gives the fresh ones a positive probability together
+        (before the learner exists, being fresh is enough: there is no pi to ask yet)."""
+        # sampling_problem's rule in one loop: the arbitration asks on every decision and check
+        probs = None if self.learner is None else self.mixture(self._state).tolist()
+        found = False
+        for i in range(len(self.controllers)):
+            p = 1.0 if probs is None else probs[i]
+            if not 0.0 <= p < math.inf:  # NaN fails every comparison: nothing can be sampled
+                return False
+            found = found or (p > 0.0 and self.is_fresh(i, now)
+                              and (self.lockstep or self.buffers[i].latest() is not None))
+        return found
 
     # --- inputs -------------------------------------------------------------
     def on_command(self, name: str, command: Any, now: float) -> Decision | None:
@@ -229,6 +292,9 @@ class MixerCore:
         index = self.controllers.index(name)  # ValueError for unknown names: caller reports
         # the newest state that can exist: the simulator may have stepped on overrides the mixer has not seen
         self.buffers[index].add(command, max(self.tick, self._commands_out - 1, 0), now)
+        choice = self._tick_choice
+        if choice is not None and choice[0] == index:
+            return self._forward_arrival(index, choice[1], command, now)
         if self._waiting is not None and self._waiting[1] == index:
             tick, _, probs, _ = self._waiting
             held = self.hold(now)
@@ -246,6 +312,8 @@ class MixerCore:
         `held`: who holds the mixture off, if the caller knows (else the gate is asked)."""
         self._waiting = None
         self._dwell = None
+        self._tick_choice = None  # the open tick's controller no longer drives
+        self._on_output = None
         held = held or self.hold(now)
         if held is not None:
             self._held = held
@@ -295,6 +363,7 @@ class MixerCore:
             self._commands_out = self.tick
             if self.last_decision is not None and self.last_decision.tick == self.tick:
                 self._commands_out += 1
+                self.counters.messages_forwarded += 1
                 return self.last_decision
             if self._waiting is not None:
                 return None
@@ -310,7 +379,10 @@ class MixerCore:
         mask = self._tick_mask(now)
         if not mask.any():
             return self._silent()
-        index, probs = self._choose(mask)
+        chosen = self._choose(mask)
+        if chosen is None:
+            return None
+        index, probs = chosen
         answer = self.buffers[index].answer_for(self.tick)
         if answer is not None:
             return self._forward(self.tick, index, probs, answer, now)
@@ -318,15 +390,28 @@ class MixerCore:
         return None
 
     def on_timer(self, state: np.ndarray, now: float) -> Decision | None:
-        """Timer tick: zero-order hold of the latest state; forward the latest fresh command."""
+        """Timer tick: zero-order hold of the latest state; choose a controller among the fresh ones.
+
+        per_tick forwards its latest command now; on_arrival forwards it now only if it is not the
+        mixture's last output, and its next messages as they arrive (on_command)."""
         self._open_tick(state, now)
+        self._tick_choice = None
         if self._held is not None:
             return None
         mask = self._tick_mask(now) & np.array([b.latest() is not None for b in self.buffers])
         if not mask.any():
             return self._silent()
-        index, probs = self._choose(mask)
-        return self._forward(self.tick, index, probs, self.buffers[index].latest()[0], now)
+        chosen = self._choose(mask)
+        if chosen is None:
+            return None
+        index, probs = chosen
+        buffer = self.buffers[index]
+        command = buffer.latest()[0]
+        if self.forwarding == "on_arrival":
+            self._tick_choice = (index, probs)
+            if self._on_output == (buffer, buffer.count):
+                command = None  # already out: a follower alone would not have sent it twice either
+        return self._forward(self.tick, index, probs, command, now)
 
     def poll(self, now: float) -> Decision | None:
         """Lock-step: if the chosen controller missed its deadline, choose among those that answered;
@@ -353,7 +438,10 @@ class MixerCore:
         )
         if not answered.any():
             return self._silent()
-        chosen, probs = self._choose(answered)
+        choice = self._choose(answered)
+        if choice is None:
+            return None
+        chosen, probs = choice
         return self._forward(tick, chosen, probs, self.buffers[chosen].answer_for(tick), now)
 
     def _resume(self, now: float) -> Decision | None:
@@ -387,6 +475,7 @@ class MixerCore:
         self._dwell = None
         self._last_forwarded = None
         self._waiting = None
+        self._tick_choice = None
         self.last_decision = None
 
     # --- internals ----------------------------------------------------------
@@ -410,8 +499,9 @@ class MixerCore:
                 # a timer tick has its reward whatever was forwarded: consume it unlearned
                 self.assembler.on_unlearned_forward()
 
-    def _choose(self, available: np.ndarray) -> tuple[int, np.ndarray]:
-        """The controller for this tick: the held decision's while it lasts and is available, else a sample."""
+    def _choose(self, available: np.ndarray) -> tuple[int, np.ndarray] | None:
+        """The controller for this tick: the held decision's while it lasts and is available, else a sample;
+        None (a silent tick, counted) when pi gives the available controllers nothing to sample from."""
         dwell = self._dwell
         if (
             dwell is not None
@@ -420,7 +510,17 @@ class MixerCore:
             and available[dwell.controller]
         ):
             return dwell.controller, dwell.probs
-        probs = restricted_probabilities(self.learner.probabilities(self._state), available)
+        pi = self.mixture(self._state)
+        problem = sampling_problem(pi, available)
+        if problem is not None:
+            self._dwell = None
+            self.counters.silent_ticks += 1
+            if problem == INVALID:
+                self.counters.invalid_probability_ticks += 1
+            else:
+                self.counters.zero_probability_ticks += 1
+            return None
+        probs = restricted_probabilities(pi, available)
         index = sample(probs, self.rng.random())
         self._decisions_started += 1
         self._dwell = Dwell(index, probs, self._decisions_started, self.tick)
@@ -437,12 +537,34 @@ class MixerCore:
         self.counters.silent_ticks += 1
         return None
 
+    def _forward_arrival(self, index: int, probs: np.ndarray, command: Any, now: float) -> Decision | None:
+        """on_arrival: a message of the controller the open tick chose, forwarded unless the mixture is held."""
+        if self.hold(now) is not None:
+            # an override or a lock took over mid-tick: this tick's window is no longer the mixture's alone
+            self._tick_choice = None
+            self._dwell = None
+            self.assembler.on_unlearned_forward()
+            return None
+        if not self.is_fresh(index, now):
+            self.counters.stale_forwarded += 1
+            return None
+        self._put_out(index)
+        return Decision(self.tick, index, probs, command, arrival=True)
+
+    def _put_out(self, index: int) -> None:
+        buffer = self.buffers[index]
+        self._on_output = (buffer, buffer.count)
+        self.counters.messages_forwarded += 1
+
     def _forward(self, tick: int, index: int, probs: np.ndarray, command: Any, now: float) -> Decision | None:
         self._waiting = None
         if not self.is_fresh(index, now):
             self.counters.stale_forwarded += 1
+            self._tick_choice = None
             return None
         self.counters.forwarded += 1
+        if command is not None:
+            self._put_out(index)
         if tick == self.tick:
             self.assembler.on_selection(index, probs)
             self._commands_out += 1
@@ -467,7 +589,12 @@ class MixerCore:
         if not transitions:
             return 0
         # suspended: not even a transition of the last active tick, so a checkpoint taken now stays the last word
-        if not self.learning_enabled or self._held is not None or self.suspended:
+        if self._held is not None or self.suspended:
+            self.counters.unlearned += len(transitions)
+            return 0
+        if self.guard is not None and not self.guard.switched:
+            self._guard_observe(transitions)
+        if not self.learning_enabled:
             self.counters.unlearned += len(transitions)
             return 0
         if not self.lockstep and self._window is not None:
@@ -494,6 +621,32 @@ class MixerCore:
 
     def set_learner(self, learner: Learner) -> None:
         self.learner = learner
+
+    # --- the guarded switch -------------------------------------------------
+    def mixture(self, state: np.ndarray | None) -> np.ndarray:
+        """What the mixture samples from: the trusted mixture while the guard holds, else the learner's."""
+        if self.guard is not None and not self.guard.switched:
+            return self.guard.trusted
+        return self.learner.probabilities(state)
+
+    def set_guard(self, guard: SwitchGuard, candidate_learner: Learner | None = None) -> None:
+        """Guard the switch to `candidate_learner` (a loaded checkpoint's), or to the mixer's own learner (None)."""
+        if guard.trusted.size != len(self.controllers):
+            raise ValueError(f"the trusted mixture has {guard.trusted.size} probabilities for "
+                             f"{len(self.controllers)} controllers")
+        self.guard, self._candidate_learner = guard, candidate_learner
+
+    def _guard_observe(self, transitions: list[Transition]) -> None:
+        for t in transitions:
+            look = self.guard.observe(t.tick, t.state, t.controller, t.probs_used, t.reward)
+            if look is None:
+                continue
+            if look.switched and self._candidate_learner is not None:
+                self.learner, self._candidate_learner = self._candidate_learner, None
+            if self.on_guard_look is not None:
+                self.on_guard_look(look)
+            if look.switched:
+                return
 
     def rng_state(self) -> dict:
         return self.rng.bit_generator.state

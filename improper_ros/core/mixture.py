@@ -18,11 +18,34 @@ def softmax(theta: np.ndarray) -> np.ndarray:
     return z / z.sum()
 
 
+INVALID, ZERO = "invalid", "zero"  # sampling_problem's answers
+
+
+def sampling_problem(probs: np.ndarray, available: np.ndarray) -> str | None:
+    """Why pi cannot be sampled over the available controllers, or None when it can.
+
+    INVALID: an entry is NaN, infinite or negative (a diverged theta); ZERO: no available controller
+    has a positive probability (a one-hot or fixed pi whose controllers are all unavailable, or a
+    softmax that underflowed to 0 for each of them). The mixer then forwards nothing.
+    """
+    # plain Python over a few entries: asked on every tick and every arbitration check (numpy's per-call
+    # overhead measured 10x this)
+    values = probs.tolist() if isinstance(probs, np.ndarray) else probs
+    mask = available.tolist() if isinstance(available, np.ndarray) else available
+    some = False
+    for p, usable in zip(values, mask, strict=True):
+        if not 0.0 <= p < math.inf:  # NaN fails every comparison
+            return INVALID
+        some = some or (usable and p > 0.0)
+    return None if some else ZERO
+
+
 def restricted_probabilities(probs: np.ndarray, available: np.ndarray) -> np.ndarray:
     """pi renormalised over the available (fresh) controllers; zeros elsewhere.
 
     This is the softmax of theta restricted to the available set, so its score
-    is still e_m - p with p the restricted probabilities.
+    is still e_m - p with p the restricted probabilities. ValueError when nothing available has a
+    positive probability (sampling_problem says so without raising).
     """
     p = np.where(available, probs, 0.0)
     total = p.sum()

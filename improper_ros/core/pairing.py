@@ -179,6 +179,7 @@ class CommandBuffer:
         self._keep = keep
         self.last_tick: int | None = None
         self.last_received: float | None = None  # seconds, the mixer's clock
+        self.count = 0  # commands received: names the latest one (timer mode: "already forwarded?")
 
     def add(self, command: Any, newest_state_tick: int, now: float) -> int:
         """Store a command received at `now`; returns the tick it is taken to answer."""
@@ -186,6 +187,7 @@ class CommandBuffer:
         tick = min(guess, newest_state_tick + 1)
         self.last_tick = tick
         self.last_received = now
+        self.count += 1
         self._by_tick[tick] = (command, now)
         for old in sorted(self._by_tick)[: -self._keep]:
             del self._by_tick[old]

@@ -202,16 +202,8 @@ class SPGE(WithoutCritic):
         return {"updates": float(self.state.updates), "rollouts": float(self.state.rollouts_done),
                 "steps": float(self.state.steps)}
 
-    def observe(
-        self,
-        state: np.ndarray,
-        controller: int,
-        reward: float,
-        next_state: np.ndarray,
-        probs_used: np.ndarray | None = None,
-        done: bool = False,
-        truncated: bool = False,
-    ) -> None:
+    def observe(self, state: np.ndarray, controller: int, reward: float, next_state: np.ndarray,
+                probs_used: np.ndarray | None = None, done: bool = False, truncated: bool = False) -> None:
         """Add gamma^j r_j to the rollout's return; close the rollout on a termination or at lt."""
         s = self.state
         s.steps += 1

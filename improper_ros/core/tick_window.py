@@ -13,14 +13,29 @@ t's transition (s_t, m_t, r_t, s_{t+1}) is complete:
   its rate), `sum` (rewards as increments, e.g. one per physics step) or
   `latest` (the last one received).
 - A window with no reward message (a reward topic slower than the ticks, or
-  a late one) gets the latest reward received, as the state is held: a
-  zero-order hold of the reward signal. Every tick closed without a reward
-  message counts in `ticks_without_reward`. With no reward received yet in this episode (before the first, after a
+  a late one) is held, as the state is, by what the aggregation means:
+  under `mean` and `latest` (a sampled signal) it gets the latest raw reward
+  message of the episode, a zero-order hold of the signal (not the previous
+  window's mean: that is older information than its own last sample); under
+  `sum` (increments) it gets 0: no increment arrived in it, and holding one
+  would count it twice (the sum over ticks stays the sum of the messages).
+  Every tick closed without a reward message counts in `ticks_without_reward`.
+  With no reward received yet in this episode (before the first, after a
   `done` or a reset) there is nothing to hold: the tick's transition is
   dropped and counted in `dropped` (with hold_ticks > 1 that cuts the
   decision, decision_chain.py).
 - done_t is true when any `done` message in the window was true; truncated_t when such an
   ending was a cut (a time limit), so the learner still bootstraps from s_{t+1}.
+- The window is cut at its first true `done`: r_t aggregates only the rewards
+  that arrived before it. A reward arriving after the `done` in the same
+  window is the next episode's (the simulator has reset), so it goes into no
+  transition: the next episode's first tick starts at the next tick, after
+  it. It is counted in `rewards_after_done` and is the new episode's latest
+  reward (what an empty next window holds). This reads the order of two
+  topics: the package's simulators publish a step's reward before its `done`
+  from one node, and the mixer's loop serves ready subscriptions in the order
+  they were made (reward first); a `done` that overtook its own step's reward
+  would leave that reward to the next episode's hold.
 
 A tick whose command was forwarded but must not be learned from (an override
 input or a lock won it, `on_unlearned_forward`) still owns its window, so its
@@ -52,11 +67,12 @@ class _OpenTick:
     tick: int
     controller: int | None = None  # None: nothing forwarded; _UNLEARNED: forwarded, not learned from
     probs_used: np.ndarray | None = None
-    total: float = 0.0
+    total: float = 0.0  # of the rewards before the window's first episode end
     count: int = 0
     last: float = 0.0
     done: bool = False
     truncated: bool = False
+    held_at_done: float | None = None  # what the window holds if no reward came before its `done`
 
 
 class TickWindowAssembler:
@@ -69,8 +85,9 @@ class TickWindowAssembler:
         self.aggregation = check_aggregation(aggregation)
         self.uses_done = uses_done
         self._open: _OpenTick | None = None
-        self._held_reward: float | None = None  # the latest reward of this episode
+        self._held_reward: float | None = None  # the latest raw reward of this episode
         self.ticks_without_reward = 0  # closed ticks that received no reward message
+        self.rewards_after_done = 0  # rewards of the next episode that arrived in a terminal tick's window
         self.discarded = 0  # transitions of unlearned ticks
         self.dropped = 0  # rewards before the first tick; ticks with no reward to hold
 
@@ -109,16 +126,25 @@ class TickWindowAssembler:
         if window is None:
             self.dropped += 1
             return []
+        self._held_reward = reward
+        if window.done:
+            self.rewards_after_done += 1
+            return []
         window.total += reward
         window.count += 1
         window.last = reward
         return []
 
     def on_done(self, done: bool, truncated: bool = False) -> list[Transition]:
-        if self.uses_done and self._open is not None and done:
+        window = self._open
+        if self.uses_done and window is not None and done:
             # an ending in the window is a cut only if every ending in it was one
-            self._open.truncated = bool(truncated) if not self._open.done else self._open.truncated and truncated
-            self._open.done = True
+            if not window.done:
+                window.truncated, window.held_at_done = bool(truncated), self._held_reward
+            else:
+                window.truncated = window.truncated and bool(truncated)
+            window.done = True
+            self._held_reward = None  # the next episode's first tick must not take this one's reward
         return []
 
     def reset(self) -> None:
@@ -128,13 +154,11 @@ class TickWindowAssembler:
 
     def _close(self, window: _OpenTick) -> float | None:
         if window.count:
-            reward = {"mean": window.total / window.count, "sum": window.total, "latest": window.last}[
-                self.aggregation
-            ]
-            self._held_reward = window.last
-        else:
-            reward = self._held_reward
-            self.ticks_without_reward += 1
-        if window.done:
-            self._held_reward = None  # the next episode's first tick must not take this one's reward
-        return reward
+            if self.aggregation == "mean":
+                return window.total / window.count
+            return window.total if self.aggregation == "sum" else window.last
+        self.ticks_without_reward += 1
+        held = window.held_at_done if window.done else self._held_reward
+        if held is None or self.aggregation != "sum":
+            return held
+        return 0.0

@@ -48,7 +48,7 @@ REPLACED = {
     "fallback_controller": "replaced by a twist_mux input below mixture_priority, "
     "topics.<name>.{topic: controllers/<name>/command, timeout, priority}",
 }
-MIGRATION = "see README.md, 'Migrating from locks, lock_timeout and fallback_controller'"
+MIGRATION = "see doc/guides/twist_mux.md, 'Migrating from locks, lock_timeout and fallback_controller'"
 DEFAULT_MIXTURE_PRIORITY = 1
 
 

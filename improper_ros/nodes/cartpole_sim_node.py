@@ -22,6 +22,12 @@ Keep `kick_period` above the mixer's command_timeout.
 `stop_after` > 0 ends the run after that many steps: the last step's reward,
 done and state are still published (so its transition is learned), later
 commands are ignored, and with `exit_when_done` the process exits.
+
+The first state also waits for `paused` to be false and for every subscription
+the graph shows to be matched (nodes/start_gate.py); while `paused` no new
+state goes out. Every second, and once more with the final state,
+/diagnostics carries the messages published per topic
+(nodes/publication_counts.py).
 """
 
 from __future__ import annotations
@@ -32,6 +38,7 @@ from typing import Any
 
 import numpy as np
 from builtin_interfaces.msg import Time as TimeMsg
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rclpy.clock import Clock as SteadyClock
 from rclpy.clock import ClockType
@@ -47,6 +54,8 @@ from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
+from improper_ros.nodes.publication_counts import RECORDED_QOS, CountedPublisher, simulator_status
+from improper_ros.nodes.start_gate import StartGate
 
 # lock-step: every command must produce exactly one step, so nothing may be dropped
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -150,11 +159,17 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.resends = 0
         self.stop_after = int(p("stop_after"))
 
-        self.clock_pub = self.create_publisher(Clock, "/clock", RELIABLE)
-        self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
-        self.done_pub = self.create_publisher(Bool, "done", RELIABLE)
-        self.truncated_pub = self.create_publisher(Bool, "truncated", RELIABLE)
-        self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
+        counted = CountedPublisher.create
+        self.clock_pub = counted(self, Clock, "/clock", RELIABLE)
+        self.reward_pub = counted(self, Float64, "reward", RECORDED_QOS)
+        self.done_pub = counted(self, Bool, "done", RECORDED_QOS)
+        self.truncated_pub = counted(self, Bool, "truncated", RECORDED_QOS)
+        self.state_pub = counted(self, JointState, "state", RECORDED_QOS)
+        self.published = [self.clock_pub, self.state_pub, self.reward_pub, self.done_pub, self.truncated_pub]
+        self.status_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.gate = StartGate(self, self.published, self._start)
+        self.state_held = False  # a step made while paused: its state waits
+        self.started_at = 0.0
         # command -> step -> state is every step's critical path: node_main's lean loop serves it, and the
         # kick timer that re-sends states; ~/reset and the final state go through the executor
         hot_path = enable_hot_path(self)
@@ -170,6 +185,7 @@ class CartpoleSimNode(CheckedParameters, Node):
         # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
         self.steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
         self.create_timer(min(0.05, self.kick_period / 2.0), self._kick, callback_group=hot_path, clock=self.steady)
+        self.create_timer(1.0, self._publish_status, clock=self.steady)
 
     def _declare(self, name: str, default: Any, description: str, *ranges: Any, **keyword_ranges: Any) -> None:
         # every simulator parameter needs a restart to take effect
@@ -199,18 +215,23 @@ class CartpoleSimNode(CheckedParameters, Node):
             return
         if not self.started:
             wanted = int(self._value("min_subscribers"))
-            listening = self.state_pub.get_subscription_count()
+            listening = self.state_pub.publisher.get_subscription_count()
             commanders = self.count_publishers(self.resolve_topic_name("command"))
             if listening >= max(wanted, 1) and commanders > 0:
-                self.started = True
-                self.get_logger().info(f"starting: {listening} state subscribers, {commanders} commanders")
-                self._publish_state()
+                self.gate.open()  # starts once un-paused and matched
             else:
                 self.get_logger().info(
                     f"waiting for {max(wanted, 1)} state subscribers (have {listening}) and a command publisher "
                     f"(have {commanders}); min_subscribers sets how many",
                     throttle_duration_sec=2.0,
                 )
+            return
+        if not self.gate.open():
+            self.last_publish = time.monotonic()  # paused: nothing is due for a re-send
+            return
+        if self.state_held:
+            self.state_held = False
+            self._publish_state()
             return
         if time.monotonic() - self.last_publish > self.kick_period:
             # a new stamp: to every listener this is a new state, answered once
@@ -250,6 +271,16 @@ class CartpoleSimNode(CheckedParameters, Node):
             # first: whatever they log when it arrives then covers every step
             self._final_timer = self.create_timer(0.2, self._publish_final_state, clock=self.steady)
             return
+        if self.gate.paused:
+            self.state_held = True
+            return
+        self._publish_state()
+
+    def _start(self) -> None:
+        self.started = True
+        self.started_at = time.monotonic()
+        self.get_logger().info(f"starting: {self.state_pub.publisher.get_subscription_count()} state subscribers, "
+                               f"{self.count_publishers(self.resolve_topic_name('command'))} commanders")
         self._publish_state()
 
     def _publish_final_state(self) -> None:
@@ -257,6 +288,20 @@ class CartpoleSimNode(CheckedParameters, Node):
         self._publish_state()
         self.final_published = True
         self.finished_at = time.monotonic()
+        counts = ", ".join(f"{p.topic} {p.count}" for p in self.published)
+        self.get_logger().info(f"published {counts}")
+        self._publish_status()
+
+    def _publish_status(self) -> None:
+        end = self.finished_at if self.final_published else time.monotonic()
+        wall = end - self.started_at if self.started else 0.0
+        phase = "finished" if self.final_published else self.gate.phase()
+        status = simulator_status(self.get_fully_qualified_name(), self.published, phase, {
+            "steps": self.total_steps, "sim_seconds": repr(self.total_steps * self.env.config.dt),
+            "wall_seconds": repr(wall)})
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.clock_msg.clock
+        self.status_pub.publish(array)
 
     def done(self) -> bool:
         """Ready to exit: the last state went out half a second ago, so every subscriber has it."""

@@ -11,14 +11,21 @@ about 700 us).
 Here the subscriptions and timers a node puts in its `HotPathGroup` are
 never seen by the executor once a HotPathLoop has claimed the group
 (`can_execute` is then False). `HotPathLoop.spin_once` waits on just those
-subscriptions and calls their callbacks directly, one message per ready
-subscription per wait, as the executor does. The group's timers run there
-too, at their period on the monotonic clock: on the executor's thread, each
-firing would have the Python-heavy executor hold the GIL for ~0.1-0.2 ms,
-late for whatever message the hot path was woken for. The executor serves
-everything else on a background thread (`ColdPathThread`); a lock shared by
-both means callbacks still never run concurrently, so node code stays
-single-threaded in effect.
+subscriptions and timers (rcl timers in the same wait set, so a timer on the
+ROS clock follows /clock under use_sim_time) and calls their callbacks
+directly, one message per ready subscription per wait, as the executor does:
+on the executor's thread, each timer firing would have the Python-heavy
+executor hold the GIL for ~0.1-0.2 ms, late for whatever message the hot path
+was woken for. A subscription the node `poll`s is left out of the wait and
+taken when the node asks (a path follower takes the newest odometry when
+its command timer fires, instead of waking for every message at twice its
+rate). Under use_sim_time the loop also serves rclpy's own /clock
+subscription: a sim-time node gets a clock message for every simulator
+state, and through the executor each one cost the path followers about as
+much as all their own work (bench/robot_graph_profile.py). The executor
+serves everything else on a background thread (`ColdPathThread`); a lock
+shared by both means callbacks still never run concurrently, so node code
+stays single-threaded in effect.
 Unclaimed (the node spun by any rclpy executor) the group is an ordinary
 mutually exclusive one. The rclpy internals this needs live in
 rclpy_private, which also decides when not to use the loop at all.
@@ -28,7 +35,7 @@ from __future__ import annotations
 
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
@@ -41,9 +48,16 @@ from rclpy.executors import (
 )
 from rclpy.guard_condition import GuardCondition
 from rclpy.node import Node
-from rclpy.timer import Timer
+from rclpy.subscription import Subscription
 
-from improper_ros.nodes.rclpy_private import SubscriptionWaitSet, deliver, reception_ns, take
+from improper_ros.nodes.rclpy_private import (
+    EntityWaitSet,
+    call_timer,
+    clock_subscription,
+    deliver,
+    reception_ns,
+    take,
+)
 
 
 class HotPathGroup(MutuallyExclusiveCallbackGroup):
@@ -55,6 +69,23 @@ class HotPathGroup(MutuallyExclusiveCallbackGroup):
         self.claimed = False
         self.on_change: Callable[[], None] | None = None  # the loop's wake-up
         self.batch_period = batch_period
+        self.polled: set[Subscription] = set()
+
+    def poll(self, subscription: Subscription) -> Subscription:
+        """Serve `subscription` only when the node calls take_polled, not on every message (a
+        controller that reads the newest odometry at its own rate need not wake for each one).
+        Unclaimed, the executor still serves it on arrival, so the node works either way."""
+        self.polled.add(subscription)
+        return subscription
+
+    def take_polled(self, *subscriptions: Subscription) -> None:
+        """Run the callbacks of polled subscriptions on every message waiting in them, across them in
+        the order they were received, as on arrival (call it from a callback of this group: the loop's
+        lock is held)."""
+        if not self.claimed:
+            return  # an executor serves them on arrival
+        for subscription, taken in take_in_order(subscriptions):
+            deliver(subscription, taken)
 
     def add_entity(self, entity: Any) -> None:
         super().add_entity(entity)
@@ -66,6 +97,16 @@ class HotPathGroup(MutuallyExclusiveCallbackGroup):
 
     def beginning_execution(self, entity: Any) -> bool:
         return not self.claimed and super().beginning_execution(entity)
+
+
+def take_in_order(subscriptions: Sequence[Subscription]) -> list[tuple[Subscription, tuple]]:
+    """Every message waiting in `subscriptions`, across them in the order the middleware received them."""
+    batch = []
+    for i, subscription in enumerate(subscriptions):
+        while (taken := take(subscription)) is not None:
+            batch.append((reception_ns(taken), i, subscription, taken))
+    batch.sort(key=lambda item: item[:2])  # stable: one subscription's messages keep their order
+    return [(subscription, taken) for _, _, subscription, taken in batch]
 
 
 def enable_hot_path(node: Node, batch_period: float = 0.0) -> HotPathGroup:
@@ -81,7 +122,7 @@ def enable_hot_path(node: Node, batch_period: float = 0.0) -> HotPathGroup:
 
 
 class HotPathLoop:
-    """Waits on the node's HotPathGroup subscriptions only and runs their callbacks inline."""
+    """Waits on the node's HotPathGroup subscriptions and timers only and runs their callbacks inline."""
 
     def __init__(self, node: Node, group: HotPathGroup, lock: threading.Lock) -> None:
         self.node = node
@@ -91,21 +132,29 @@ class HotPathLoop:
         self.wake = GuardCondition(callback=None, callback_group=None, context=node.context)
         group.on_change = self.wake.trigger
         group.claimed = True
-        self.waiter = SubscriptionWaitSet(node.context)
-        self._due: dict[Timer, float] = {}  # monotonic time each of the group's timers runs next
+        self.waiter = EntityWaitSet(node.context)
         self._served_at = 0.0
+        self._claim_clock()  # before the executor's thread first waits on it
+
+    def _claim_clock(self) -> None:
+        """rclpy's /clock subscription into the group (made again if use_sim_time is set anew), with its
+        QoS event handlers: left in the executor's wait set, they woke it (Fast DDS) on every clock
+        message with nothing to do, which cost more than the clock itself."""
+        clock = clock_subscription(self.node)
+        if clock is not None and clock.callback_group is not self.group:
+            for entity in (clock, *clock.event_handlers):
+                entity.callback_group = self.group
+                self.group.add_entity(entity)
 
     def spin_once(self, timeout_sec: float) -> None:
-        subscriptions = tuple(s for s in self.node.subscriptions if s.callback_group is self.group)
-        timers = [t for t in self.node.timers if t.callback_group is self.group and not t.is_canceled()]
-        if timers:
-            # never sleep past the next timer
-            next_due = min(self._due.setdefault(t, 0.0) for t in timers)
-            timeout_sec = max(0.0, min(timeout_sec, next_due - time.monotonic()))
+        self._claim_clock()
+        polled = self.group.polled
+        subscriptions = tuple(s for s in self.node.subscriptions if s.callback_group is self.group and s not in polled)
+        timers = tuple(t for t in self.node.timers if t.callback_group is self.group and not t.is_canceled())
         batch = self.group.batch_period
         if batch:
             time.sleep(max(0.0, min(timeout_sec, self._served_at + batch - time.monotonic())))
-        ready = self.waiter.wait(subscriptions, self.wake, timeout_sec)
+        ready, due = self.waiter.wait(subscriptions, timers, self.wake, timeout_sec)
         if batch:
             self._deliver_batch(ready)
             self._served_at = time.monotonic()
@@ -115,21 +164,15 @@ class HotPathLoop:
                 if taken is not None:
                     with self.lock:
                         deliver(subscription, taken)
-        for timer in timers:
-            if time.monotonic() >= self._due[timer]:
-                self._due[timer] = time.monotonic() + timer.timer_period_ns * 1e-9
+        for timer in due:
+            if call_timer(timer):
                 with self.lock:
                     timer.callback()
 
     def _deliver_batch(self, ready: list) -> None:
         """Every message waiting in the ready subscriptions, across them in the order they were received
         (a recorder then writes its bag in time order, as it would message by message)."""
-        batch = []
-        for i, subscription in enumerate(ready):
-            while (taken := take(subscription)) is not None:
-                batch.append((reception_ns(taken), i, subscription, taken))
-        batch.sort(key=lambda item: item[:2])  # stable: one subscription's messages keep their order
-        for _, _, subscription, taken in batch:
+        for subscription, taken in take_in_order(ready):
             with self.lock:
                 deliver(subscription, taken)
 

@@ -35,6 +35,7 @@ from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import TOPIC_TOKEN, declare, topic_token
+from improper_ros.nodes.publication_counts import RECORDED_QOS
 from improper_ros.policies.lqr import (
     CartpoleModel,
     LQRController,
@@ -100,7 +101,7 @@ class LqrControllerNode(CheckedParameters, Node):
             raise ValueError(f"{self.get_name()}: no LQR gain for these model and cost parameters ({error})") from None
         self.add_on_set_parameters_callback(self._on_set_parameters)
         name = self.get_parameter("controller_name").value
-        self.command_pub = self.create_publisher(Float64, f"controllers/{name}/command", RELIABLE)
+        self.command_pub = self.create_publisher(Float64, f"controllers/{name}/command", RECORDED_QOS)
         # answered on node_main's lean loop (see hot_path); gain changes run under the same lock
         self.create_subscription(JointState, "state", self._on_state, RELIABLE, callback_group=enable_hot_path(self))
         self.last_stamp: tuple[int, int] | None = None

@@ -44,6 +44,7 @@ INPUT_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 ACTIVE_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 CHECK_PERIOD = 0.02  # seconds between expiry checks
 IDLE = "idle"
+Guard = Callable[[str, Callable[..., Any]], Callable[..., Any]]
 
 
 def finite_command(msg: Any) -> bool:
@@ -67,8 +68,10 @@ class MixerArbitration:
         mixture_priority: int,
         zero_on_lock: bool,
         callback_group: CallbackGroup | None = None,
+        guard: Guard = lambda name, callback: callback,
     ) -> None:
         self.node = node
+        self.guard = guard  # wraps each callback (nodes/mixer_guard.py: an exception is counted, not fatal)
         self.mixture = mixture
         self.now = now
         self.callback_group = callback_group
@@ -88,7 +91,8 @@ class MixerArbitration:
         self.active_pub.publish(String(data=IDLE))
         for lock in self.arbiter.locks:
             self._subscriptions.append(node.create_subscription(
-                Bool, lock.topic, lambda msg, name=lock.name: self._on_lock(name, msg), INPUT_QOS,
+                Bool, lock.topic, guard(f"lock_{lock.name}", lambda msg, name=lock.name: self._on_lock(name, msg)),
+                INPUT_QOS,
                 callback_group=callback_group,
             ))
         for warning in config.warnings:
@@ -99,7 +103,8 @@ class MixerArbitration:
                 f"input {source.name!r} on {source.topic}: timeout {timeout}, priority {source.clamped_priority}"
             )
         self.node.create_timer(
-            CHECK_PERIOD, self._check, clock=Clock(clock_type=ClockType.STEADY_TIME), callback_group=callback_group
+            CHECK_PERIOD, guard("arbitration_check", self._check), clock=Clock(clock_type=ClockType.STEADY_TIME),
+            callback_group=callback_group,
         )
 
     # --- wiring -------------------------------------------------------------
@@ -108,7 +113,8 @@ class MixerArbitration:
         self._publish, self._zero = publish, zero
         for source in self.arbiter.inputs:
             self._subscriptions.append(self.node.create_subscription(
-                input_type, source.topic, lambda msg, name=source.name: self._on_input(name, msg), INPUT_QOS,
+                input_type, source.topic,
+                self.guard(f"input_{source.name}", lambda msg, name=source.name: self._on_input(name, msg)), INPUT_QOS,
                 callback_group=self.callback_group,
             ))
 

@@ -7,9 +7,19 @@ excluded as stale), `rejected_state|reward|command`. `mixture` says whether
 the mixture is forwarding, or who holds it off ("overridden by teleop",
 "masked by e_stop") and so why nothing is being learned.
 
+`silent_ticks` counts ticks that forwarded nothing; of them
+`zero_probability_ticks` had fresh controllers that pi gave no probability
+(a one-hot mixture's controller late or stale, an underflowed softmax) and
+`invalid_probability_ticks` a pi that was not finite. `messages_forwarded`
+counts commands the mixture put out (timer mode, on_arrival: every message of
+the chosen controller; `forwarded` counts decisions). `callback_errors` and
+`callback_error_<name>` count exceptions the callback guard caught
+(nodes/mixer_guard.py; any is a bug to report).
+
 Timer mode adds how rewards meet ticks (core/tick_window.py):
 `reward_aggregation`, `ticks_without_reward` (ticks that took the held
-reward, or had none) and the latest tick handed to learning, as its window on
+reward, or had none), `rewards_after_done` (the next episode's rewards in a
+terminal tick's window), `forwarding`, and the latest tick handed to learning, as its window on
 the node's clock and its reward (`last_learned_window`, `last_learned_reward`; the tick's own
 reward, before a dwell's decision sums it).
 
@@ -106,6 +116,9 @@ def mixer_status(
         ticks=c.ticks,
         forwarded=c.forwarded,
         silent_ticks=c.silent_ticks,
+        zero_probability_ticks=c.zero_probability_ticks,
+        invalid_probability_ticks=c.invalid_probability_ticks,
+        messages_forwarded=c.messages_forwarded,
         transitions=c.transitions,
         unlearned_transitions=c.unlearned,
         pairing_dropped=core.assembler.dropped,
@@ -119,7 +132,7 @@ def mixer_status(
         learned, labels = learning_vector(core)
         values.update(zip(labels, learned, strict=True))
         values.update(steps=int(values["steps"]), ticks=c.ticks)  # counts, not the vector's floats
-        values["probabilities"] = ",".join(f"{p:.4f}" for p in core.learner.probabilities())
+        values["probabilities"] = ",".join(f"{p:.4f}" for p in core.mixture(None))  # the trusted one while guarded
         values["policy_dim"] = core.learner.theta.size // len(core.controllers)  # d of softmax(Theta f(s))
         values.update({key: int(value) for key, value in core.learner.stats().items()
                        if key in ("critic_resets", "actor_updates", "pending", "updates")})  # counts
@@ -129,6 +142,8 @@ def mixer_status(
     if c.stale_forwarded:
         level = DiagnosticStatus.ERROR
         problems.insert(0, f"{c.stale_forwarded} stale commands stopped at the last guard")
+    if extra.get("callback_errors"):
+        problems.append(f"{extra['callback_errors']} callback errors caught (last: {extra.get('last_callback_error')})")
     if problems and level == DiagnosticStatus.OK:
         level = DiagnosticStatus.WARN
     status.level = level
@@ -142,6 +157,8 @@ def timer_pairing(core: MixerCore) -> dict[str, Any]:
     values: dict[str, Any] = {
         "reward_aggregation": core.assembler.aggregation,
         "ticks_without_reward": core.assembler.ticks_without_reward,
+        "rewards_after_done": core.assembler.rewards_after_done,
+        "forwarding": core.forwarding,
     }
     if core.last_learned is not None:
         start, end, reward = core.last_learned

@@ -37,7 +37,8 @@ class MixerLifecycle(ManagedEntity):
     """The mixer node's managed entity: gates forwarding and learning by lifecycle state.
 
     Needs from the node: `core` (MixerCore, None without learned controllers), `arbitration`
-    (MixerArbitration), `save_checkpoint()` and the `checkpoint_path` parameter.
+    (MixerArbitration), `guard` (mixer_guard.CallbackGuard), `save_checkpoint()` and the
+    `checkpoint_path` parameter.
     """
 
     def __init__(self, node: LifecycleNode) -> None:
@@ -59,7 +60,7 @@ class MixerLifecycle(ManagedEntity):
         self.state = "unconfigured"
         self._suspend()
         node.add_managed_entity(self)
-        node.add_post_set_parameters_callback(self._on_parameters)
+        node.add_post_set_parameters_callback(node.guard.wrap("lifecycle_parameters", self._on_parameters))
 
     @property
     def active(self) -> bool:
@@ -89,7 +90,8 @@ class MixerLifecycle(ManagedEntity):
 
     def _checkpoint(self) -> str:
         """Write the checkpoint; what happened, for the log."""
-        if self.node.save_checkpoint():
+        # rclpy turns a transition's exception into an error transition without a word: count and warn it here
+        if self.node.guard.wrap("lifecycle_checkpoint", self.node.save_checkpoint)():
             return f"checkpoint written to {self.node.get_parameter('checkpoint_path').value}"
         if not self.node.get_parameter("checkpoint_path").value:
             return "no checkpoint_path, nothing written"

@@ -21,6 +21,20 @@ learned mixture, which is one input at `mixture_priority`
 
 A managed node (mixer_lifecycle): it forwards and learns only while active;
 `autostart` (default) activates it at start-up.
+
+Timer mode forwards the chosen controller's messages as they arrive
+(`forwarding: on_arrival`, core/mixer_core.py); `mixer/selected`,
+`mixer/probabilities` and `mixer/learning` stay one message per decided tick
+(what off-policy evaluation reads), and `mixer/forwarded` labels every message
+put on `command` with its tick, the index of its tick's decision among the
+`mixer/selected` messages, and its controller.
+
+No callback's exception ends the process (nodes/mixer_guard.py): each is
+counted in /diagnostics and warned about.
+
+`switch_guard: ope_lower_bound` (off by default) samples from the trusted mixture until a
+high-confidence bound says the candidate is better (nodes/mixer_switch_guard.py, core/switch_guard.py),
+each look on `mixer/guard` and in /diagnostics; overrides and locks stay above it.
 """
 
 from __future__ import annotations
@@ -29,7 +43,7 @@ import time
 from typing import Any
 
 import numpy as np
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, KeyValue
 from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.lifecycle import LifecycleNode
@@ -39,12 +53,15 @@ from std_srvs.srv import Trigger
 
 from improper_ros.core.acil import ACIL
 from improper_ros.core.acil_variants import reconfigure
+from improper_ros.core.blocks import Blocks
 from improper_ros.core.checkpoint import NotOurCheckpoint, save_checkpoint
 from improper_ros.core.decision_chain import decision_discount
-from improper_ros.core.learners import make_learner
+from improper_ros.core.learners import blocks_config, make_learner, own_settings
 from improper_ros.core.mixer_core import Decision, MixerCore
 from improper_ros.core.mixture import softmax
+from improper_ros.core.time_scale import TimeScale, pick
 from improper_ros.nodes.arbitration_parameters import declare_arbitration_parameters
+from improper_ros.nodes.blocks_parameters import BLOCKS_LIVE, auto_settings
 from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.checkpoint_restore import read_checkpoint_or_start_fresh, restore_failed
 from improper_ros.nodes.command_output import converter, output_type_name, zero_command
@@ -67,6 +84,7 @@ from improper_ros.nodes.message_adapters import (
 from improper_ros.nodes.mixer_arbitration import MixerArbitration
 from improper_ros.nodes.mixer_checks import twist_stamping
 from improper_ros.nodes.mixer_diagnostics import SwitchRate, learning_vector, mixer_status
+from improper_ros.nodes.mixer_guard import CallbackGuard
 from improper_ros.nodes.mixer_lifecycle import MixerLifecycle
 from improper_ros.nodes.mixer_parameters import (
     LEARNER_PARAMETERS,
@@ -77,6 +95,7 @@ from improper_ros.nodes.mixer_parameters import (
     string_list,
     validate_changes,
 )
+from improper_ros.nodes.mixer_switch_guard import MixerSwitchGuard
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.rclpy_private import parameter_overrides
 from improper_ros.nodes.saturation_watch import SaturationWatch
@@ -87,11 +106,14 @@ COMMAND_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 REWARD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 # Learning outputs are for plots and bags: reliable.
 # Reliable keep-last drops what a lagging reader has not acknowledged once `depth` newer messages
-# are out: 1000 ticks of slack, as the recorder keeps (with 100, a loaded listener in the dwell ROS
-# test lost up to 2 % of mixer/probabilities)
-LEARNING_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+# are out: 10,000 ticks of slack, as the recorder keeps (with 100, a loaded listener in the dwell ROS
+# test lost up to 2 % of mixer/probabilities; see publication_counts.RECORDED_QOS for 1,000)
+LEARNING_QOS = QoSProfile(depth=10_000, reliability=ReliabilityPolicy.RELIABLE)
 # A late subscriber must see the current mixture (as cmd_vel_mux latches `active`).
 LATCHED_QOS = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# mixer/forwarded: the tick a forwarded message belongs to, its decision's index among the mixer/selected
+# messages (counted from 0 at start-up), and the controller
+FORWARDED_LABELS = ("tick", "decision", "controller")
 # seconds a newly named controller may take to come up before the log calls it stale
 NAMING_GRACE = 5.0
 DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
@@ -100,7 +122,9 @@ DISCOVERY_PERIOD = 0.5  # seconds between graph look-ups while a type is unknown
 class MixerNode(CheckedParameters, LifecycleNode):
     def __init__(self) -> None:
         super().__init__("mixer")
-        # state, answers, reward and done are served by node_main's lean loop; the rest by the executor
+        self.guard = CallbackGuard(self.get_logger())
+        # state, answers, reward, done, the tick timer and /clock are served by node_main's lean loop; the rest by
+        # the executor
         self.hot_path = enable_hot_path(self)
         declare_mixer_parameters(self)
         arbitration = declare_arbitration_parameters(self)
@@ -131,11 +155,13 @@ class MixerNode(CheckedParameters, LifecycleNode):
             hold_ticks=int(self._p("hold_ticks")),
             discount=float(self._p("discount")),
             reward_aggregation=self._p("reward_aggregation"),
+            forwarding=self._p("forwarding"),
         )
         # without learned controllers twist_mux's clock: ROS time (use_sim_time honoured)
         self.arbitration = MixerArbitration(
             self, arbitration, self.core, self._now if learning else self._ros_now,
             int(self._p("mixture_priority")), bool(self._p("zero_on_lock")), callback_group=self.hot_path,
+            guard=self.guard.wrap,
         )
         if self.core is not None:
             self.core.gate = self.arbitration.gate
@@ -153,45 +179,62 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.last_rejection = ""
         self.saved_at_tick = 0
         self.restored_from: dict | None = self._load_checkpoint()
+        # the guarded switch (off by default): its candidate file is checked whole here, before anything runs
+        self.switch_guard = (MixerSwitchGuard(self, self._current_parameters(), self.controllers)
+                             if learning and self._p("switch_guard") != "none" else None)
         self._cache_tick_parameters()
         self.arbitration.mixture_live = self._answers_states
         # re-filled for every tick instead of rebuilt (layout, list validation): see LabelledArray
         self.probabilities_msg, self.learning_msg, self.selected_msg = LabelledArray(), LabelledArray(), Int32()
+        self.forwarded_msg = LabelledArray()
 
         self.probabilities_pub = self.create_publisher(Float64MultiArray, "mixer/probabilities", LEARNING_QOS)
         self.selected_pub = self.create_publisher(Int32, "mixer/selected", LEARNING_QOS)
         self.learning_pub = self.create_publisher(Float64MultiArray, "mixer/learning", LEARNING_QOS)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.mixture_pub = self.create_publisher(Float64MultiArray, "mixer/mixture", LATCHED_QOS)
+        # timer mode: one message per command forwarded (lock-step forwards one per decision: mixer/selected)
+        self.forwarded_pub = (None if self.lockstep or not learning
+                              else self.create_publisher(Float64MultiArray, "mixer/forwarded", LEARNING_QOS))
         self.command_pub = None
         self.publish_command: Any = None
         self.command_type: type | None = None
         self.command_subscriptions: dict[str, Any] = {}
         self.state_subscribed = False
+        guard = self.guard.wrap
+        # timer mode: state, reward and done are taken at each tick, in the order they arrived, instead
+        # of waking the mixer for each (the tick reads the newest state, and rewards and ends only fill
+        # the open tick's window, core/tick_window.py); commands still wake it, to be forwarded on arrival
+        self.tick_inputs: list[Any] = []
         if learning:
-            self.create_subscription(Float64, "reward", self._on_reward, REWARD_QOS, callback_group=self.hot_path)
+            self._tick_input(self.create_subscription(Float64, "reward", guard("reward", self._on_reward), REWARD_QOS,
+                                                      callback_group=self.hot_path))
         if learning and self._p("done_topic"):
-            self.create_subscription(Bool, self._p("done_topic"), self._on_done, REWARD_QOS,
-                                     callback_group=self.hot_path)
+            self._tick_input(self.create_subscription(Bool, self._p("done_topic"), guard("done", self._on_done),
+                                                      REWARD_QOS, callback_group=self.hot_path))
             if self._p("truncated_topic"):
-                self.create_subscription(Bool, self._p("truncated_topic"), self._on_truncated, REWARD_QOS,
-                                         callback_group=self.hot_path)
-        self.create_service(Trigger, "~/save", self._on_save)
-        self.create_service(Trigger, "~/reset", self._on_reset)
-        self.add_on_set_parameters_callback(self._validate_parameters)
-        self.add_post_set_parameters_callback(self._apply_parameters)
-        if not self._connect():
-            self.discovery_timer = self.create_timer(DISCOVERY_PERIOD, self._connect, clock=self.steady)
+                self._tick_input(self.create_subscription(
+                    Bool, self._p("truncated_topic"), guard("truncated", self._on_truncated), REWARD_QOS,
+                    callback_group=self.hot_path))
+        self.create_service(Trigger, "~/save", guard("save", self._on_save, failed_service))
+        self.create_service(Trigger, "~/reset", guard("reset", self._on_reset, failed_service))
+        self.add_on_set_parameters_callback(guard("validate_parameters", self._validate_parameters, refused_change))
+        self.add_post_set_parameters_callback(guard("apply_parameters", self._apply_parameters))
+        if not guard("connect", self._connect)():
+            self.discovery_timer = self.create_timer(DISCOVERY_PERIOD, guard("connect", self._connect),
+                                                     clock=self.steady)
         if learning and self.lockstep:
             # deadlines of command_timeout (>= 0.1 s in practice) checked at 50 Hz, on the hot path so
             # that no timer wakes the executor's thread every 20 ms (see hot_path)
-            self.create_timer(0.02, self._poll, clock=self.steady, callback_group=self.hot_path)
+            self.create_timer(0.02, guard("poll", self._poll), clock=self.steady, callback_group=self.hot_path)
         elif learning:
-            self.create_timer(1.0 / self._p("rate_hz"), self._on_timer, clock=self.get_clock())  # /clock drives it
-        self.create_timer(1.0, self._publish_diagnostics, clock=self.steady)
+            # /clock drives it; on the hot path with /clock itself (hot_path), beside state, reward and commands
+            self.create_timer(1.0 / self._p("rate_hz"), guard("timer", self._on_timer), clock=self.get_clock(),
+                              callback_group=self.hot_path)
+        self.create_timer(1.0, guard("diagnostics", self._publish_diagnostics), clock=self.steady)
         if learning:
-            self.get_logger().info(f"mixing {self.controllers} with {self._p('algorithm')} ({self._p('tick')} ticks)")
-            if self._p("algorithm") in ("nac", "ac"):
+            self.get_logger().info(f"mixing {self.controllers} with {self._algorithm()} ({self._p('tick')} ticks)")
+            if self._algorithm() in ("nac", "ac"):
                 self.get_logger().info(f"variant {self._p('variant')}: {deviations_line(self._current_parameters())}")
                 self.get_logger().info(ONE_TRAJECTORY)
         else:
@@ -232,8 +275,9 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if not self.state_subscribed and self.core is not None:
             state_type = self._graph_type("state_type", ["state"])
             if state_type is not None:
-                self.create_subscription(state_type, "state", self._on_state, COMMAND_QOS,
-                                         callback_group=self.hot_path)
+                self._tick_input(self.create_subscription(
+                    state_type, "state", self.guard.wrap("state", self._on_state), COMMAND_QOS,
+                    callback_group=self.hot_path))
                 self.state_subscribed = True
         if self.command_type is None:
             if self.core is None:
@@ -272,7 +316,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
                 self.command_subscriptions[name] = self.create_subscription(
                     self.command_type,
                     self._command_topic(name),
-                    lambda msg, name=name: self._on_command(name, msg),
+                    self.guard.wrap(f"command_{name}", lambda msg, name=name: self._on_command(name, msg)),
                     COMMAND_QOS,
                     callback_group=self.hot_path,
                 )
@@ -315,11 +359,14 @@ class MixerNode(CheckedParameters, LifecycleNode):
             self._change_controllers(string_list(self._p("controllers")))
         if core.learner is None:
             return
-        acil_to_acil = isinstance(core.learner, ACIL) and self._p("algorithm") in ("nac", "ac")
+        acil_to_acil = isinstance(core.learner, ACIL) and self._algorithm() in ("nac", "ac")
         if acil_to_acil and names & {*LEARNER_PARAMETERS, "algorithm"}:
             # ac <-> nac and new step sizes or batch sizes: the same learner, critic kept,
             # from its next cycle boundary on
-            reconfigure(core.learner, self._p("algorithm"), self._settings())
+            reconfigure(core.learner, self._algorithm(), self._settings())
+        elif isinstance(core.learner, Blocks) and self._algorithm() == "blocks" and names & set(BLOCKS_LIVE):
+            # new pair length, perturbation or step size: the same learner, from its next pair on
+            core.learner.update_config(blocks_config(own_settings("blocks", self._settings())))
         elif names & {"algorithm", "fixed_probabilities"}:
             # keep the mixture learned so far as the new learner's start
             core.set_learner(self._make_learner(core.state_dim, core.learner.theta.tolist()))
@@ -330,7 +377,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         self.named_at = {name: self.named_at.get(name, time.monotonic()) for name in controllers}
         self.controllers = controllers
         fixed = self._settings(controllers)["fixed_probabilities"]
-        if self._p("algorithm") == "fixed" and fixed is not None and self.core.learner is not None:
+        if self._algorithm() == "fixed" and fixed is not None and self.core.learner is not None:
             self.core.learner.resize(np.log(np.maximum(fixed, 1e-300)))  # the configured pi fits the new set
         self._sync_command_subscriptions()
         self.get_logger().info(f"now mixing {controllers}")
@@ -352,9 +399,23 @@ class MixerNode(CheckedParameters, LifecycleNode):
         settings = self._settings(controllers)
         if theta is not None:
             settings["theta_init"] = theta
-            if settings["fixed_probabilities"] is None or self._p("algorithm") != "fixed":
+            if settings["fixed_probabilities"] is None or self._algorithm() != "fixed":
                 settings["fixed_probabilities"] = softmax(np.asarray(theta)).tolist()
-        return make_learner(self._p("algorithm"), len(controllers), state_dim, settings)
+        algorithm = self._algorithm()
+        if self._p("algorithm") == "auto":
+            settings = auto_settings(settings, self._time_scale())
+        # the mixer holds every learner's parameters; the chosen one takes its own
+        return make_learner(algorithm, len(controllers), state_dim, own_settings(algorithm, settings))
+
+    def _time_scale(self) -> TimeScale:
+        """What `algorithm: auto` picks by: a done_topic makes the task episodic; a timer ticks in seconds
+        (a decision lasts hold_ticks of them)."""
+        tick = self._p("hold_ticks") / self._p("rate_hz") if self._p("tick") == "timer" else None
+        return TimeScale(episodic=bool(self._p("done_topic")), tick_seconds=tick)
+
+    def _algorithm(self) -> str:
+        """The learner's algorithm: the parameter's, or for auto the one core.time_scale picks for this mixer."""
+        return pick(self._time_scale())[0] if self._p("algorithm") == "auto" else self._p("algorithm")
 
     # --- inputs -------------------------------------------------------------
     def _now(self) -> float:
@@ -384,12 +445,14 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.restored_from is not None:
             path = self._p("checkpoint_path")
             try:
-                self.core.restore(self.restored_from, self._p("algorithm"))
+                self.core.restore(self.restored_from, self._algorithm())
                 self.saved_at_tick = self.core.counters.ticks
                 self.get_logger().info(f"restored learning from {path} at tick {self.core.tick}")
             except ValueError as error:
                 # the old file is kept aside: the next save must not destroy another mixer's learning
                 restore_failed(path, error, self.get_logger())
+        if self.switch_guard is not None:
+            self.switch_guard.install(self.core, lambda: self._make_learner(state.size))
         self._publish_mixture()
 
     def _on_state(self, msg: Any) -> None:
@@ -449,16 +512,30 @@ class MixerNode(CheckedParameters, LifecycleNode):
     def _poll(self) -> None:
         self._publish(self.core.poll(self._now()))
 
+    def _tick_input(self, subscription: Any) -> None:
+        """In timer mode, a subscription served at each tick (see __init__); in lock-step, on arrival."""
+        if not self.lockstep:
+            self.tick_inputs.append(self.hot_path.poll(subscription))
+
     def _on_timer(self) -> None:
+        self.hot_path.take_polled(*self.tick_inputs)
         if self.latest_state is not None and self.command_pub is not None:
             self._publish(self.core.on_timer(self.latest_state, self._now()))
             self._checkpoint_if_due()
 
     # --- outputs ------------------------------------------------------------
     def _publish(self, decision: Decision | None) -> None:
+        """A decision's command (if it has one to send now) and, for a decision rather than an arrival,
+        its selection, probabilities and learning state."""
         if decision is None or self.command_pub is None:
             return
-        self.publish_command(decision.command)
+        if decision.command is not None:
+            self.publish_command(decision.command)
+            if self.forwarded_pub is not None:
+                self.forwarded_pub.publish(self.forwarded_msg.fill(
+                    (decision.tick, self.core.counters.forwarded - 1, decision.controller), FORWARDED_LABELS))
+        if decision.arrival:
+            return
         self.selected_msg.data = int(decision.controller)
         self.selected_pub.publish(self.selected_msg)
         self.probabilities_pub.publish(self.probabilities_msg.fill(decision.probs_used, self.controllers))
@@ -496,10 +573,10 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if self.core is not None:
             now = self._now()
             self._report_freshness(now)
-            saturated = self.saturation.check(self.core, self._p("algorithm"))
+            saturated = self.saturation.check(self.core, self._algorithm())
             if saturated:
                 self.get_logger().warn(saturated)
-            extra = {"clamped_command": self.clamped_commands, "algorithm": self._p("algorithm"),
+            extra = {"clamped_command": self.clamped_commands, "algorithm": self._algorithm(),
                      "command_size": self.command_size or self.first_command_size or "any"}
             switch_rate = self.switch_rate.update(self.core.counters.switches, time.monotonic())
             extra["switches_per_second"] = f"{switch_rate:.3f}"
@@ -510,12 +587,17 @@ class MixerNode(CheckedParameters, LifecycleNode):
             if self.lifecycle.describe():
                 extra["lifecycle"] = self.lifecycle.describe()
             since = self.state_received_at if self.state_received_at is not None else self.started_at
+            extra.update(self.guard.diagnostics())
+            if self.switch_guard is not None:
+                extra.update(self.switch_guard.diagnostics())
             statuses.insert(0, mixer_status(
                 self.core, now, self.rejected, extra, self.get_name(),
                 state_silence=time.monotonic() - since, state_timeout=float(self._p("state_timeout")),
             ))
-        elif self.lifecycle.describe():
-            statuses[0].message = f"{statuses[0].message}; {self.lifecycle.describe()}"
+        else:
+            if self.lifecycle.describe():
+                statuses[0].message = f"{statuses[0].message}; {self.lifecycle.describe()}"
+            statuses[0].values.extend(KeyValue(key=k, value=str(v)) for k, v in self.guard.diagnostics().items())
         array = DiagnosticArray(status=statuses)
         array.header.stamp = self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(array)
@@ -526,7 +608,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
         if not path:
             return None
         controllers = self.controllers if self.core is not None else None
-        return read_checkpoint_or_start_fresh(path, controllers, self._p("algorithm"), self.get_logger())
+        return read_checkpoint_or_start_fresh(path, controllers, self._algorithm(), self.get_logger())
 
     def save_checkpoint(self) -> bool:
         path = self._p("checkpoint_path")
@@ -535,7 +617,7 @@ class MixerNode(CheckedParameters, LifecycleNode):
             return False
         # the path may change under a running mixer: then it keeps mixing and learning, and writes nothing
         try:
-            save_checkpoint(path, {**self.core.checkpoint(self._p("algorithm")), "saved_at": time.time()})
+            save_checkpoint(path, {**self.core.checkpoint(self._algorithm()), "saved_at": time.time()})
         except NotOurCheckpoint as error:
             self.save_problem = f"checkpoint {path} not saved: it {error}"
         except OSError as error:
@@ -560,8 +642,23 @@ class MixerNode(CheckedParameters, LifecycleNode):
         return response
 
 
+def failed_service(error: Exception, request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+    """A guarded service's answer when it raised: failed, saying why."""
+    response.success, response.message = False, f"{type(error).__name__}: {error}"
+    return response
+
+
+def refused_change(error: Exception, parameters: list) -> SetParametersResult:
+    """A guarded validation's answer when it raised: the change is refused, saying why."""
+    return SetParametersResult(successful=False, reason=f"{type(error).__name__}: {error}")
+
+
+def _save_at_exit(node: MixerNode) -> None:
+    node.guard.wrap("save_at_exit", node.save_checkpoint)()
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node(MixerNode, args, before_destroy=lambda node: node.save_checkpoint())
+    run_node(MixerNode, args, before_destroy=_save_at_exit)
 
 
 if __name__ == "__main__":

@@ -32,9 +32,13 @@ from rclpy.node import Node
 from improper_ros.core.acil_variants import VARIANTS, acil_config, resolve
 from improper_ros.core.baselines import check_probabilities
 from improper_ros.core.features import make_features
-from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner, refuse_contextual
+from improper_ros.core.learners import LEARNER_ALGORITHMS, make_learner, own_settings, refuse_contextual
+from improper_ros.core.mixer_core import FORWARDING, check_forwarding
 from improper_ros.core.policy_features import check_policy_features, make_policy_features
 from improper_ros.core.tick_window import REWARD_AGGREGATIONS, check_aggregation
+from improper_ros.core.time_scale import TimeScale, pick
+from improper_ros.nodes.blocks_parameters import BLOCKS_LIVE, auto_settings, blocks_settings, declare_blocks_parameters
+from improper_ros.nodes.guard_parameters import check_guard, declare_guard_parameters
 from improper_ros.nodes.learner_parameters import (
     COUNT,
     FRACTION,
@@ -52,7 +56,7 @@ from improper_ros.nodes.mixer_checks import (
 )
 
 # learner parameters changeable at run time (ACIL's at its next cycle boundary)
-LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_exploration")
+LEARNER_PARAMETERS = (*LIVE_FIELDS, "theta_init", "exp3_learning_rate", "exp3_exploration", *BLOCKS_LIVE)
 SECONDS = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
 TICKS = ("state", "timer")
 # a name that can be one token of a ROS topic name (controllers/<name>/command)
@@ -76,6 +80,7 @@ def declare_mixer_parameters(node: Node) -> None:
     )
     d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
     declare_learner_parameters(node)
+    declare_blocks_parameters(node)
     d("exp3_learning_rate", 0.01, _descriptor("EXP3 learning rate", floating_point_range=POSITIVE))
     d(
         "exp3_exploration",
@@ -123,13 +128,24 @@ def declare_mixer_parameters(node: Node) -> None:
         ),
     )
     d(
+        "forwarding",
+        "on_arrival",
+        _descriptor(
+            "tick=timer: on_arrival forwards the chosen controller's messages as they arrive until the next tick "
+            "(its latest once at the tick, unless already forwarded); per_tick forwards its latest message once per "
+            "tick (sample-and-hold, for an actuator that wants the tick rate). Lock-step forwards each answer once",
+            read_only=True,
+            additional_constraints=f"one of {', '.join(FORWARDING)}",
+        ),
+    )
+    d(
         "reward_aggregation",
         "mean",
         _descriptor(
-            "tick=timer: a tick's reward from the reward messages received during it (mean, sum or latest); "
-            "a tick with none takes the latest reward of the episode (counted: ticks_without_reward), and before "
-            "the first one its transition is dropped. Lock-step pairs rewards first-in first-out and ignores this. "
-            "Changeable at run time",
+            "tick=timer: a tick's reward from the reward messages received during it, up to a done (mean, sum or "
+            "latest); a tick with none takes the latest reward of the episode, or 0 under sum (counted: "
+            "ticks_without_reward), and before the first one its transition is dropped. Lock-step pairs rewards "
+            "first-in first-out and ignores this. Changeable at run time",
             additional_constraints=f"one of {', '.join(REWARD_AGGREGATIONS)}",
         ),
     )
@@ -186,6 +202,7 @@ def declare_mixer_parameters(node: Node) -> None:
         _descriptor("std_msgs/Bool per step: the episode ending was a cut (a time limit), bootstrapped through; "
                     "needs done_topic; empty = every ending is a termination", read_only=True),
     )
+    declare_guard_parameters(node)
 
 
 def unset(values: Sequence[Any] | None) -> bool:
@@ -219,7 +236,7 @@ def parse_controller_timeouts(entries: Sequence[str] | None) -> dict[str, float]
 def learner_settings(values: Mapping[str, Any], num_controllers: int) -> dict[str, Any]:
     """The learner factory's settings from parameter values; list values of the wrong size mean unset."""
     names = ("theta_init", "exp3_learning_rate", "exp3_exploration", "fixed_probabilities", "seed")
-    settings = {**acil_settings(values), **{name: values.get(name) for name in names}}
+    settings = {**acil_settings(values), **blocks_settings(values), **{name: values.get(name) for name in names}}
     for name in ("theta_init", "fixed_probabilities"):
         value = list(settings.get(name) or [])
         settings[name] = value if len(value) == num_controllers and not unset(value) else None
@@ -238,14 +255,16 @@ def _check_learner(
 ) -> None:
     settings = learner_settings(merged, len(controllers))
     resolve(settings)  # variant, robust_addons and features agree
+    if algorithm == "auto":  # checked as the learner it becomes for this mixer
+        tick = merged["hold_ticks"] / merged["rate_hz"] if merged["tick"] == "timer" else None
+        time_scale = TimeScale(episodic=bool(merged["done_topic"]), tick_seconds=tick)
+        algorithm, settings = pick(time_scale)[0], auto_settings(settings, time_scale)
     refuse_contextual(algorithm, settings)
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings)  # ValueError naming the bad field
         check_cycle_rows(settings, int(merged["max_cycle_rows"]), list(changes))
-    elif algorithm == "spge":
-        make_learner("spge", len(controllers), 1, settings)
-    elif algorithm == "exp3":
-        make_learner("exp3", len(controllers), 1, settings)
+    elif algorithm in ("spge", "exp3", "blocks"):
+        make_learner(algorithm, len(controllers), 1, own_settings(algorithm, settings))
     theta = changes.get("theta_init")
     bad_theta = theta is not None and not unset(theta)
     if bad_theta and (len(theta) != len(controllers) or not all(math.isfinite(t) for t in theta)):
@@ -276,6 +295,7 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
     if merged["tick"] not in TICKS:
         raise ValueError(f"tick {merged['tick']!r} is not one of {', '.join(TICKS)}")
     check_aggregation(merged["reward_aggregation"])  # ValueError naming reward_aggregation
+    check_forwarding(merged["forwarding"])  # ValueError naming forwarding
     make_features(merged["features"], 1, merged["feature_scale"])  # ValueError naming features or feature_scale
     check_policy_features(merged["policy_features"])  # ValueError naming policy_features
     if merged["state_size"] > 0:  # the fields it names must exist
@@ -299,3 +319,4 @@ def validate_changes(changes: Mapping[str, Any], current: Mapping[str, Any]) -> 
         raise ValueError(f"controller_timeouts name controllers that do not exist: {unknown}")
     if not 0.0 < merged["exp3_exploration"] <= 1.0:
         raise ValueError("exp3_exploration must be in (0, 1]")
+    check_guard(merged, controllers, "controllers" in changes and controllers != string_list(current["controllers"]))

@@ -39,6 +39,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from improper_ros.nodes.executable_help import answer_help, executable_of
 from improper_ros.nodes.hot_path import ColdPathThread, HotPathGroup, HotPathLoop
 from improper_ros.nodes.rclpy_private import RCLError, lean_loop_unavailable, plain_executor_forced
 from improper_ros.nodes.startup_errors import build_or_exit, init_or_exit
@@ -85,7 +86,11 @@ def run_node(
     before_destroy: Callable[[Node], None] | None = None,
     done: Callable[[Node], bool] | None = None,
 ) -> None:
-    """Spin make_node() until shutdown, or until done(node) is true (a simulator that finished)."""
+    """Spin make_node() until shutdown, or until done(node) is true (a simulator that finished).
+
+    `--help` or `-h` prints the parameters of the executable (improper_ros.nodes.<exe>_node, the module
+    that defines make_node) and exits 0 before anything of ROS starts."""
+    answer_help(executable_of(make_node), args)
     init_or_exit(args, signal_handler_options=SignalHandlerOptions.NO)
     stop = install_stop_request()
     node = build_or_exit(make_node)

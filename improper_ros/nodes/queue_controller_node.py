@@ -19,6 +19,7 @@ from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import TOPIC_TOKEN, declare, topic_token
+from improper_ros.nodes.publication_counts import RECORDED_QOS
 from improper_ros.policies.queue_policies import POLICY_KINDS, TIE_BREAKS, make_queue_policy
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
@@ -39,7 +40,7 @@ class QueueControllerNode(CheckedParameters, Node):
             self.policy = make_queue_policy(p("policy"), NETWORKS[p("network")], p("tie_break"), int(p("seed")))
         except ValueError as error:
             raise self.parameter_error("policy", str(error), f"one of {', '.join(POLICY_KINDS)}") from None
-        self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RELIABLE)
+        self.publisher = self.create_publisher(Int32, f"controllers/{p('name')}/command", RECORDED_QOS)
         # answered on node_main's lean loop: the state -> answer path is every tick's critical path
         self.create_subscription(JointState, "state", self._on_state, RELIABLE, callback_group=enable_hot_path(self))
         self.last_stamp: tuple[int, int] | None = None

@@ -4,12 +4,19 @@ Publishes the state (sensor_msgs/JointState: names q0..q{N-1}, position =
 queue lengths, stamped with sim time) and waits for one std_msgs/Int32
 command (index of the schedule to serve); then steps once, publishes the
 reward (std_msgs/Float64, -sum Q) *before* the next state, and /clock.
+
+The first state waits for `min_subscribers` state subscribers, a command
+publisher, `paused` false and every subscription the graph shows matched
+(nodes/start_gate.py); while `paused` no new state goes out. Every second, and
+once more when `max_steps` slots are done, /diagnostics carries the messages
+published per topic (nodes/publication_counts.py).
 """
 
 from __future__ import annotations
 
 import time
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock as SteadyClock
 from rclpy.clock import ClockType
@@ -24,7 +31,9 @@ from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
+from improper_ros.nodes.publication_counts import CountedPublisher, simulator_status
 from improper_ros.nodes.queue_sim_parameters import check_queue_sim_parameters, network_queues
+from improper_ros.nodes.start_gate import StartGate
 
 RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 MAX_SLOTS = 10**15  # slot counts (max_steps, switch_at): far beyond any run, inside int64
@@ -99,9 +108,12 @@ class QueueSimNode(CheckedParameters, Node):
         )
         self.queues = self.env.reset()
         self.slot_ns = int(p("slot_seconds") * 1e9)
-        self.state_pub = self.create_publisher(JointState, "state", RELIABLE)
-        self.reward_pub = self.create_publisher(Float64, "reward", RELIABLE)
-        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        self.state_pub = CountedPublisher.create(self, JointState, "state", RELIABLE)
+        self.reward_pub = CountedPublisher.create(self, Float64, "reward", RELIABLE)
+        self.clock_pub = CountedPublisher.create(self, Clock, "/clock", 10)
+        self.published = [self.clock_pub, self.state_pub, self.reward_pub]
+        self.status_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.gate = StartGate(self, self.published, self._start)
         # re-filled every slot instead of rebuilt (building one validates the list of names each time)
         self.state_msg = JointState(name=[f"q{i}" for i in range(self.env.num_queues)])
         self.clock_msg, self.reward_msg = Clock(), Float64()
@@ -111,11 +123,14 @@ class QueueSimNode(CheckedParameters, Node):
         self.create_subscription(Int32, "command", self._on_command, RELIABLE, callback_group=hot_path)
         self.started = False
         self.finished = False
+        self.state_held = False  # a slot stepped while paused: its state waits
         self.resends = 0
         self.last_publish = time.monotonic()
+        self.started_at = self.finished_at = 0.0
         # the simulator makes /clock: under use_sim_time its own ROS clock would wait for itself
-        self.create_timer(0.05, self._watchdog, callback_group=hot_path,
-                          clock=SteadyClock(clock_type=ClockType.STEADY_TIME))
+        steady = SteadyClock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(0.05, self._watchdog, callback_group=hot_path, clock=steady)
+        self.create_timer(1.0, self._publish_status, clock=steady)
 
     def _stamp(self) -> None:
         # Slot k is stamped (k + 1) slots (a zero stamp reads as "no stamp" downstream), plus 1 ns per
@@ -136,17 +151,23 @@ class QueueSimNode(CheckedParameters, Node):
             return
         if not self.started:
             wanted = self.get_parameter("min_subscribers").value
-            subscribers, commanders = self.state_pub.get_subscription_count(), self.count_publishers("command")
+            subscribers = self.state_pub.publisher.get_subscription_count()
+            commanders = self.count_publishers("command")
             if subscribers >= wanted and commanders >= 1:
-                self.started = True
-                self.get_logger().info(f"starting: {subscribers} state subscribers, {commanders} command publisher(s)")
-                self._publish_state()
+                self.gate.open()  # starts once un-paused and matched
             else:
                 self.get_logger().info(
                     f"waiting for {wanted} state subscribers (have {subscribers}) and a command publisher "
                     f"(have {commanders})",
                     throttle_duration_sec=2.0,
                 )
+            return
+        if not self.gate.open():
+            self.last_publish = time.monotonic()  # paused: nothing is due for a re-send
+            return
+        if self.state_held:
+            self.state_held = False
+            self._publish_state()
             return
         if time.monotonic() - self.last_publish > self.get_parameter("resend_period").value:
             self.resends += 1
@@ -167,13 +188,42 @@ class QueueSimNode(CheckedParameters, Node):
         max_steps = self.get_parameter("max_steps").value
         if max_steps and self.env.slot >= max_steps:
             self.finished = True
-            self.get_logger().info(f"finished {self.env.slot} slots")
+            self.finished_at = time.monotonic()
+            counts = ", ".join(f"{p.topic} {p.count}" for p in self.published)
+            self.get_logger().info(f"finished {self.env.slot} slots; published {counts}")
+            self._publish_status()
+            return
+        if self.gate.paused:
+            self.state_held = True
             return
         self._publish_state()
 
+    def _start(self) -> None:
+        self.started = True
+        self.started_at = time.monotonic()
+        self.get_logger().info(f"starting: {self.state_pub.publisher.get_subscription_count()} state subscribers, "
+                               f"{self.count_publishers('command')} command publisher(s)")
+        self._publish_state()
+
+    def _publish_status(self) -> None:
+        wall = ((self.finished_at if self.finished else time.monotonic()) - self.started_at) if self.started else 0.0
+        phase = "finished" if self.finished else self.gate.phase()
+        status = simulator_status(self.get_fully_qualified_name(), self.published, phase, {
+            "slots": self.env.slot, "sim_seconds": repr(self.env.slot * self.slot_ns * 1e-9),
+            "wall_seconds": repr(wall)})
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.clock_msg.clock
+        self.status_pub.publish(array)
+
+
+    def done(self) -> bool:
+        """Ready to exit: finished half a second ago, so the last reward and status reached every subscriber."""
+        return (self.finished and self.get_parameter("exit_when_done").value
+                and time.monotonic() - self.finished_at > 0.5)
+
 
 def main(args: list[str] | None = None) -> None:
-    run_node(QueueSimNode, args, done=lambda node: node.finished and node.get_parameter("exit_when_done").value)
+    run_node(QueueSimNode, args, done=QueueSimNode.done)
 
 
 if __name__ == "__main__":

@@ -20,7 +20,7 @@ or in-process (a thread or a ``multiprocessing.Process``) from a demo::
 
 Choices made on purpose:
 
-* QoS: keep-last, depth 1000 (a burst of 1000 messages per topic may queue
+* QoS: keep-last, depth 10,000 (a burst of 10,000 messages per topic may queue
   while the bag writes), reliable and volatile, except that a topic whose
   publishers all offer best-effort (or all transient-local) is subscribed
   best-effort (or transient-local): a reliable subscription would get nothing
@@ -36,6 +36,14 @@ Choices made on purpose:
   record`` does: the middleware's reception stamp of the message (system
   time, so batching does not shift it), or the node's clock when it runs on
   sim time (``use_sim_time``).
+* Nothing lost, and proof of it: each topic's messages are counted against
+  the DDS writer's own sequence numbers (bag/accounting.py); the counts go
+  into metadata.yaml's custom_data at close, and every ``status_period``
+  seconds onto ``/diagnostics`` (status "improper_ros: recorder", hardware_id
+  the node's name) with ``ready``: true once every requested topic is
+  subscribed and matched to every publisher the graph shows. A simulator
+  started paused is un-paused on that (experiments/demos/graph_monitor.py),
+  so the bag holds the run from its first message.
 * The bag is flushed every ``flush_period`` seconds (default 1 s). A SIGKILL
   loses what arrived since the last flush plus the MCAP footer/metadata.yaml,
   which the reader salvages around; SIGINT/SIGTERM close the bag cleanly.
@@ -55,7 +63,9 @@ from typing import Any
 
 import rclpy
 import yaml
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, ParameterType
+from rclpy.clock import Clock, ClockType
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -63,6 +73,7 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 
+from improper_ros.bag.accounting import ACCOUNTING_KEY, RECORDER_STATUS, TopicAccount, accounting_json
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.writer import BagWriter
 from improper_ros.nodes.checked_parameters import CheckedParameters
@@ -70,7 +81,7 @@ from improper_ros.nodes.hot_path import enable_hot_path
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 
-RECORD_DEPTH = 1000
+RECORD_DEPTH = 10_000  # as its writers keep (nodes/publication_counts.py): over 10 s of a lagging pass
 # 5 ms of messages per pass: at 1,500 slots/s, 8 per slot in the queue demo, ~8 per topic, far below the depth
 BATCH_PERIOD = 0.005
 PERIOD = [FloatingPointRange(from_value=0.001, to_value=3600.0)]
@@ -152,6 +163,8 @@ class RecorderNode(CheckedParameters, Node):
         declare(self, "storage", "mcap", "storage plugin", read_only=True, choices=("mcap", "sqlite3"))
         declare(self, "discovery_period", 1.0, "seconds between looks for new topics", PERIOD, read_only=True)
         declare(self, "flush_period", 1.0, "seconds between flushes; bounds what a crash loses", PERIOD, read_only=True)
+        declare(self, "status_period", 1.0, "seconds between /diagnostics statuses (readiness, counts)", PERIOD,
+                read_only=True)
         wanted = topics_parameter.value or []  # None when unset: get_parameter would raise
         self._wanted = {self.resolve_topic_name(name) for name in wanted if name}
         storage = self.get_parameter("storage").value
@@ -160,10 +173,16 @@ class RecorderNode(CheckedParameters, Node):
         except BagError as error:
             raise self.parameter_error("output", error.problem, "a folder that can be created") from None
         self._recorded: dict[str, Any] = {}
+        self.accounts: dict[str, TopicAccount] = {}
+        self.ready = False
         self._lock = threading.Lock()  # writes and flushes may come from different executors
         self.hot_path = enable_hot_path(self, batch_period=BATCH_PERIOD)
-        self.create_timer(self.get_parameter("discovery_period").value, self.discover)
-        self.create_timer(self.get_parameter("flush_period").value, self.flush)
+        self.status_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        # wall time: a recorder on sim time still reports while the clock stands still (paused, finished)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)
+        self.create_timer(self.get_parameter("discovery_period").value, self.discover, clock=steady)
+        self.create_timer(self.get_parameter("flush_period").value, self.flush, clock=steady)
+        self.create_timer(self.get_parameter("status_period").value, self.publish_status, clock=steady)
         self.discover()
         self.get_logger().info(f"recording {sorted(self._wanted) or 'all topics'} to {self.bag.path} ({storage})")
 
@@ -186,23 +205,71 @@ class RecorderNode(CheckedParameters, Node):
                 continue
             with self._lock:
                 self.bag.add_topic(name, msgtype, offered_qos_yaml(offered))
+                account = self.accounts[name] = TopicAccount()
             self._recorded[name] = self.create_subscription(
                 message_type,
                 name,
-                partial(self._on_message, name),
+                partial(self._on_message, name, account),
                 subscription_qos(offered),
                 raw=True,
                 callback_group=self.hot_path,
             )
             self.get_logger().info(f"recording {name} [{msgtype}]")
+        self._check_ready()
 
-    def _on_message(self, topic: str, cdr_bytes: bytes, info: dict[str, Any]) -> None:
+    def _check_ready(self) -> None:
+        """ready: every requested topic subscribed, its subscription matched to every publisher the graph
+        shows (recording everything: every topic found so far); said at once when it changes."""
+        waiting = self.waiting_for()
+        for name, subscription in self._recorded.items():
+            if subscription is not None:
+                account = self.accounts[name]
+                account.writers = max(account.writers, subscription.get_publisher_count())
+        if self.ready != (not waiting):
+            self.ready = not waiting
+            self.get_logger().info("ready: every topic matched" if self.ready else f"waiting for {'; '.join(waiting)}")
+            self.publish_status()
+
+    def waiting_for(self) -> list[str]:
+        """What keeps the recorder from being ready, one entry per topic."""
+        waiting = []
+        for name in sorted(self._wanted or self._recorded):
+            subscription = self._recorded.get(name)
+            if subscription is None:
+                waiting.append(f"{name} (no publisher yet)" if name not in self._recorded else f"{name} (type unknown)")
+                continue
+            matched, shown = subscription.get_publisher_count(), self.count_publishers(name)
+            if matched < max(shown, 1):
+                waiting.append(f"{name} (matched {matched} of {shown} publishers)")
+        return waiting
+
+    def _on_message(self, topic: str, account: TopicAccount, cdr_bytes: bytes, info: dict[str, Any]) -> None:
         clock = self.get_clock()
         # without sim time the node's clock is the system clock, which the reception stamp is on too
         stamp = clock.now().nanoseconds if clock.ros_time_is_active else info["received_timestamp"]
         with self._lock:
             if self.bag is not None:
                 self.bag.write(topic, stamp, cdr_bytes)
+                account.note(info.get("publication_sequence_number"))
+
+    def publish_status(self) -> None:
+        """/diagnostics: ready, and per topic recorded, published (by sequence numbers) and missing."""
+        waiting = self.waiting_for()
+        values = [KeyValue(key="ready", value=str(not waiting).lower())]
+        with self._lock:
+            accounts = {name: account.as_dict() for name, account in sorted(self.accounts.items())}
+        lost = 0
+        for name, account in accounts.items():
+            lost += account["missing"] or 0
+            values += [KeyValue(key=f"{key} {name}", value=str(account[key]).lower())
+                       for key in ("recorded", "published", "missing")]
+        status = DiagnosticStatus(name=RECORDER_STATUS, hardware_id=self.get_fully_qualified_name(), values=values)
+        status.level = DiagnosticStatus.WARN if waiting or lost else DiagnosticStatus.OK
+        problems = ([f"waiting for {'; '.join(waiting)}"] if waiting else []) + ([f"{lost} missing"] if lost else [])
+        status.message = "; ".join(problems) or f"recording {len(accounts)} topics"
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.status_pub.publish(array)
 
     def flush(self) -> None:
         """Push what was recorded so far to disk."""
@@ -214,8 +281,15 @@ class RecorderNode(CheckedParameters, Node):
         """Close the bag (index, footer, metadata.yaml); idempotent."""
         with self._lock:
             bag, self.bag = self.bag, None
-            if bag is not None:
-                bag.close()
+            if bag is None:
+                return
+            bag.set_custom_data(ACCOUNTING_KEY, accounting_json(self.accounts))
+            bag.close()
+        lost = {name: a.missing for name, a in sorted(self.accounts.items()) if a.missing}
+        self.get_logger().info(
+            f"closed {bag.path}: {sum(a.recorded for a in self.accounts.values())} messages; "
+            + (f"missing by the writers' sequence numbers: {lost}" if lost else "none missing by the writers' "
+               "sequence numbers"))
 
     def destroy_node(self) -> None:
         self.close()

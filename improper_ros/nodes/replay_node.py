@@ -37,6 +37,7 @@ from rosgraph_msgs.msg import Clock
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.reader import bag_info, read_raw
 from improper_ros.nodes.checked_parameters import CheckedParameters
+from improper_ros.nodes.executable_help import answer_help
 from improper_ros.nodes.node_main import ignore_stop_signals, install_stop_request
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.nodes.recorder_node import message_class
@@ -181,6 +182,7 @@ def play(
 
 
 def main(args: list[str] | None = None) -> None:
+    answer_help("replay", args)  # before rclpy.init: --help starts nothing
     init_or_exit(args, signal_handler_options=SignalHandlerOptions.NO)
     stop = install_stop_request()  # SIGINT ends play() between messages; see node_main
     node = build_or_exit(ReplayNode)

@@ -38,6 +38,7 @@ class BagLayout:
     topics: tuple[TopicInfo, ...] = field(default_factory=tuple)
     metadata_version: int | None = None
     declared_message_count: int | None = None
+    custom_data: dict[str, str] = field(default_factory=dict)  # metadata.yaml's, checked
 
 
 def _split_order(file: Path) -> tuple[str, int]:
@@ -79,6 +80,7 @@ def _from_metadata(folder: Path) -> BagLayout:
         topics=topics,
         metadata_version=metadata.version,
         declared_message_count=metadata.message_count,
+        custom_data=metadata.custom_data,
     )
 
 

@@ -39,6 +39,7 @@ class Metadata:
     message_count: int | None
     compression_mode: str
     compression_format: str
+    custom_data: dict[str, str]
 
 
 def inside(folder: Path, name: object, where: Path) -> Path:
@@ -100,6 +101,16 @@ def _file_names(info: dict, where: Path) -> list[object]:
     return [entry["path"] for entry in entries]
 
 
+def _custom_data(info: dict, where: Path) -> dict[str, str]:
+    """custom_data (rosbag2 version 6 on): a mapping of strings to strings, or absent/null."""
+    value = info.get("custom_data")
+    if value is None:
+        return {}
+    if not isinstance(value, dict) or not all(isinstance(k, str) and isinstance(v, str) for k, v in value.items()):
+        raise BagError(where, f"metadata.yaml: custom_data is {_shown(value)}, not a mapping of strings to strings")
+    return dict(value)
+
+
 def read_metadata(folder: Path) -> Metadata:
     """metadata.yaml of the bag folder, checked whole; BagError naming what is wrong."""
     where = folder / "metadata.yaml"
@@ -129,4 +140,5 @@ def read_metadata(folder: Path) -> Metadata:
         message_count=_field(info, "message_count", int, where),
         compression_mode=_field(info, "compression_mode", str, where, ""),
         compression_format=_field(info, "compression_format", str, where, ""),
+        custom_data=_custom_data(info, where),
     )

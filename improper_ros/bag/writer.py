@@ -134,6 +134,13 @@ class BagWriter:
             raise BagError(self.path, f"write to topic {topic!r} before add_topic")
         self.write(topic, timestamp_ns, self.typestore.serialize_cdr(message, msgtype))
 
+    def set_custom_data(self, key: str, value: str) -> None:
+        """A key of metadata.yaml's custom_data (rosbag2 version 6 on), written at close."""
+        try:
+            self._require_open().set_custom_data(key, value)
+        except WriterError as error:
+            raise BagError(self.path, f"custom_data {key!r}: {error}") from None
+
     def flush(self) -> None:
         """Make everything written so far survive a crash (closes the pending MCAP chunk)."""
         writer = self._require_open()

@@ -50,6 +50,7 @@ from typing import Any
 
 import numpy as np
 
+from improper_ros.core.importance import importance_ratios
 from improper_ros.evaluate.checkpoint_candidate import candidate_probabilities
 from improper_ros.evaluate.run_data import RunData, load_run
 
@@ -83,22 +84,6 @@ class OffPolicyEstimate:
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
-
-
-def importance_ratios(probabilities: np.ndarray, selected: np.ndarray, candidate: np.ndarray) -> np.ndarray:
-    """rho_t = pi_c,t(m_t) / pi_log,t(m_t), with pi_c renormalised over the controllers fresh at t.
-
-    A tick where the candidate puts no mass on any fresh controller has ratio 0:
-    the candidate mixer would have had nothing to forward.
-    """
-    fresh = probabilities > 0.0
-    restricted = np.where(fresh, candidate, 0.0)
-    totals = restricted.sum(axis=1)
-    rows = np.arange(len(selected))
-    candidate_chosen = np.divide(
-        restricted[rows, selected], totals, out=np.zeros(len(selected)), where=totals > 0.0
-    )
-    return candidate_chosen / probabilities[rows, selected]
 
 
 def _segments(values: np.ndarray, length: int) -> np.ndarray:

@@ -6,7 +6,6 @@ are absent just leave their metrics null and their plots out.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -14,7 +13,9 @@ import numpy as np
 
 from improper_ros.evaluate import metrics, plots
 from improper_ros.evaluate.policy_map import is_contextual_two_queue_run, plot_policy_map
+from improper_ros.evaluate.recording_check import recording_check
 from improper_ros.evaluate.run_data import RunData, load_run
+from improper_ros.evaluate.strict_json import strict, write_json
 
 DEFAULT_GAMMA = 0.9
 
@@ -92,6 +93,18 @@ def _plots(run: RunData, summary: dict[str, Any], out_dir: Path) -> list[Path]:
     return written
 
 
+def recording_line(check: dict[str, Any]) -> str:
+    """One line on what the bag lost (evaluate/recording_check.py)."""
+    checked = {name: entry for name, entry in check["topics"].items() if entry["lost"] is not None}
+    if not checked:
+        return "not checked: the bag holds neither the recorder's accounting nor a simulator's counts"
+    recorded = sum(entry["recorded"] for entry in checked.values())
+    verdict = "nothing lost" if check["complete"] else f"{check['lost']} messages lost"
+    if not check["complete"] and not check["lost"]:
+        verdict = "nothing lost so far, but the simulator's status does not say it finished"
+    return f"{verdict} ({recorded} messages on {len(checked)} checked topics; {check['rule']})"
+
+
 def _markdown(bag: Path, summary: dict[str, Any], images: list[Path]) -> str:
     def number(value: Any) -> str:
         return "n/a" if value is None else f"{value:.4g}"
@@ -115,6 +128,8 @@ def _markdown(bag: Path, summary: dict[str, Any], images: list[Path]) -> str:
     if summary["diagnostics"]:
         for key, value in summary["diagnostics"].items():
             lines.append(f"- diagnostics {key}: {value:g}")
+    if summary["recording"] is not None:
+        lines.append(f"- recording: {recording_line(summary['recording'])}")
     lines += ["", "| controller | final learned mixture | last sampling probability | usage |", "|---|---|---|---|"]
     for name in summary["controllers"]:
         probability = summary["final_probabilities"].get(name)
@@ -143,14 +158,19 @@ def write_report(
     gamma^t r_t from the first reward; gamma default 0.9), ``c_t`` (final value
     of the running minimum of the smallest pi_theta_t on the final mixture's
     support, p > 0.01), ``mean_backlog`` (queue states only), ``upright_fraction``
-    (cartpole only), ``diagnostics`` (stale/rejected counters) and ``damage``.
+    (cartpole only), ``diagnostics`` (stale/rejected counters), ``recording`` (per topic, the bag's
+    count against its publishers', evaluate/recording_check.py) and ``damage``. summary.json is
+    strict JSON: a value that is missing or not finite is null.
     """
     bag_path, out_dir = Path(bag_path), Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     run = load_run(bag_path, namespace=namespace, progress=progress)
     summary = summarise(run, gamma)
+    summary["recording"] = recording_check(bag_path, run.message_counts, run.diagnostics) if run.damage is None \
+        else None
     images = _plots(run, summary, out_dir)
     summary["plots"] = [image.name for image in images]
-    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    summary = strict(summary)
+    write_json(out_dir / "summary.json", summary)
     (out_dir / "report.md").write_text(_markdown(bag_path, summary, images), encoding="utf-8")
     return summary

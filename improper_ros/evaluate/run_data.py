@@ -5,7 +5,8 @@ Topic conventions (defaults of the mixer and the simulators): ``mixer/probabilit
 each tick was sampled with, perturbed by SPGE and restricted to the fresh controllers; the
 off-policy estimators need exactly these), ``mixer/learning`` (Float64MultiArray labelled
 ``theta_<name>,...``: the learned mixture pi_theta_t = softmax(theta_t) of every tick, unperturbed
-and unrestricted), ``mixer/selected`` (Int32), ``reward`` (Float64), ``state`` (JointState) and
+and unrestricted), ``mixer/selected`` (Int32), ``reward`` (Float64), ``state`` (JointState: names and positions,
+or a Float64MultiArray labelled in ``layout.dim[0].label`` as the robot's) and
 ``/diagnostics``. A topic matches with or without a leading '/' and under any
 namespace prefix ('/robot1/mixer/selected'); with several matches the
 shortest name wins, or pass ``namespace`` to pick one.
@@ -47,8 +48,9 @@ class RunData:
     rewards: np.ndarray = field(default_factory=lambda: np.zeros(0))
     state_names: list[str] = field(default_factory=list)
     state_positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
-    diagnostics: list[dict[str, str]] = field(default_factory=list)
+    diagnostics: list[dict[str, str]] = field(default_factory=list)  # name, hardware_id, message and values
     topics: dict[str, str] = field(default_factory=dict)
+    message_counts: dict[str, int] = field(default_factory=dict)  # every topic's, from the bag's content
     damage: str | None = None
 
     @property
@@ -83,14 +85,25 @@ def _rows(rows: list[np.ndarray], width: int) -> np.ndarray:
     return table
 
 
-def _thetas(message) -> np.ndarray:
+def thetas_of(message) -> np.ndarray:
     """theta_t of one mixer/learning message (its theta_<name> entries, in the controllers' order)."""
     labels = message.layout.dim[0].label.split(",") if message.layout.dim else []
     values = np.asarray(message.data, dtype=float)
     return np.array([v for label, v in zip(labels, values, strict=False) if label.startswith(THETA)])
 
 
-def _softmax_rows(thetas: np.ndarray) -> np.ndarray:
+def _state_of(message) -> tuple[list[str], np.ndarray] | None:
+    """(names, values) of a state message: a JointState's names and positions, or a Float64MultiArray's
+    labels (layout.dim[0]) and data; None for another type."""
+    if hasattr(message, "position"):
+        return list(message.name), np.asarray(message.position, dtype=float)
+    if hasattr(message, "data") and hasattr(message, "layout"):
+        labels = message.layout.dim[0].label.split(",") if message.layout.dim else []
+        return labels, np.asarray(message.data, dtype=float)
+    return None
+
+
+def softmax_rows(thetas: np.ndarray) -> np.ndarray:
     """pi_theta = softmax(theta) of every row (NaN rows stay NaN)."""
     if thetas.size == 0:
         return thetas
@@ -116,6 +129,7 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
         info = bag_info(bag)
         total = info["message_count"]
         available = list(info["topics"])
+        run.message_counts = {name: entry["count"] for name, entry in info["topics"].items()}
     except BagError as error:
         run.damage = str(error)
         total, available = error.salvaged, []
@@ -138,18 +152,21 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
                 if data.layout.dim:
                     label = data.layout.dim[0].label
             elif role == LEARNING:
-                thetas.append(_thetas(data))
+                thetas.append(thetas_of(data))
             elif role == SELECTED:
                 selected.append(int(data.data))
             elif role == REWARD:
                 rewards.append(float(data.data))
             elif role == STATE:
+                state = _state_of(data)
+                if state is None:
+                    continue
                 if not run.state_names:
-                    run.state_names = list(data.name)
-                positions.append(np.asarray(data.position, dtype=float))
+                    run.state_names = state[0]
+                positions.append(state[1])
             else:
                 for status in data.status:
-                    entry = {"name": status.name, "message": status.message}
+                    entry = {"name": status.name, "hardware_id": status.hardware_id, "message": status.message}
                     entry.update({kv.key: kv.value for kv in status.values})
                     run.diagnostics.append(entry)
     except BagError as error:
@@ -157,7 +174,7 @@ def load_run(bag: Path | str, namespace: str | None = None, progress: bool = Tru
     width = len(probabilities[-1]) if probabilities else 0
     run.controllers = label.split(",") if label else [f"controller{i}" for i in range(width)]
     run.probabilities = _rows(probabilities, width)
-    run.learned = _softmax_rows(_rows(thetas, width))
+    run.learned = softmax_rows(_rows(thetas, width))
     run.selected = np.asarray(selected, dtype=int)
     run.rewards = np.asarray(rewards, dtype=float)
     run.state_positions = _rows(positions, len(run.state_names))

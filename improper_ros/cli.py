@@ -15,10 +15,12 @@ import sys
 SUBCOMMANDS = {
     "demo": "improper_ros.experiments.cli.demo",
     "experiment": "improper_ros.experiments.cli.experiment",
-    "evaluate": "improper_ros.evaluate.cli",
-    "bag": "improper_ros.bag.cli",
+    "evaluate": "improper_ros.experiments.cli.evaluate",
+    "learn": "improper_ros.experiments.cli.learn",
+    "bag": "improper_ros.experiments.cli.bag",
     "bench": "improper_ros.experiments.cli.bench",
     "sweep": "improper_ros.experiments.cli.sweep",
+    "diagnose": "improper_ros.experiments.cli.diagnose",
 }
 
 

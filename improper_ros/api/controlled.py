@@ -89,6 +89,8 @@ class EpisodeRecorder:
         self.env = env
         self.episodic = env.episodic
         self.state_dim = env.state_dim
+        self.tick_seconds = getattr(env, "tick_seconds", None)  # a sampled-time task's (core.time_scale)
+        self.discount = getattr(env, "discount", 1.0)  # of an episodic task's value (core.time_scale)
         self.log = EpisodeLog()
         self._return, self._length = 0.0, 0
 

@@ -5,8 +5,8 @@
     evaluate_mixture(env, [policy_a, policy_b], result.output_probabilities, episodes=20, seed=1)
 
 env is a gymnasium-style environment with base policies (callables observation -> action), or
-a ControlledEnv of experiments.paper.envs with its controllers inside (policies=None). Learning
-runs through experiments.paper.rollout.run_rollout, the loop every in-process experiment uses,
+a ControlledEnv of envs.controlled with its controllers inside (policies=None). Learning
+runs through core.rollout.run_rollout, the loop every in-process experiment uses,
 and always honours the restarts a learner asks for (ACIL's s' ~ rho, SPGE's fresh rollouts).
 """
 
@@ -25,10 +25,11 @@ from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import FixedMixture, check_probabilities
 from improper_ros.core.features import FeatureMap
 from improper_ros.core.learner import Learner
-from improper_ros.core.learners import LEARNER_ALGORITHMS
+from improper_ros.core.learners import LEARNER_ALGORITHMS, refuse_foreign_settings, resolve_auto
 from improper_ros.core.learners import make_learner as make_learner_by_name
+from improper_ros.core.rollout import STATIONARY_MIXTURE, UniformStream, run_rollout
 from improper_ros.core.spge import SPGE, SPGEConfig
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
+from improper_ros.core.time_scale import time_scale_of
 
 LearnerSpec = ACILConfig | SPGEConfig | Mapping[str, Any] | str
 
@@ -40,15 +41,20 @@ def make_learner(
     *,
     features: FeatureMap | None = None,
     seed: int = 0,
+    task: Any = None,
 ) -> Learner:
     """A mixture learner over num_controllers base controllers for states of size state_dim.
 
     spec: an ACILConfig (Alg. 2-3 exactly, its fields as given), an SPGEConfig, an algorithm name
-    (nac, ac, spge, exp3, fixed: the package defaults) or a settings mapping as the mixer's
-    parameters ({"algorithm": "nac", "variant": "paper", "actor_step_size": 1e-3, ...}); a
-    mapping's unknown names are refused with the nearest valid ones. features: ACIL's critic
+    (nac, ac, spge, exp3, fixed, blocks, auto: the package defaults) or a settings mapping as the
+    mixer's parameters ({"algorithm": "nac", "variant": "paper", "actor_step_size": 1e-3, ...}); a
+    mapping's unknown names are refused with the nearest valid ones, and another algorithm's
+    settings (spge with actor_step_size) naming the algorithms they belong to. features: ACIL's critic
     features, a map from a batch of states (rows) to features (rows), in place of the config's.
-    seed: SPGE's directions (an ACILConfig or mapping carries its own seed).
+    seed: SPGE's and blocks' directions (an ACILConfig or mapping carries its own seed).
+    task: the environment the learner is for (its `episodic` and `tick_seconds`: core.time_scale).
+    With a task, an unset algorithm is `auto`, the rule that picks nac or blocks by the task's time
+    scale (learn_mixture always gives its environment); without one it is nac, and auto is refused.
     """
     if num_controllers < 1 or state_dim < 1:
         raise ValueError(f"need at least one controller and one state dimension, got {num_controllers}, {state_dim}")
@@ -60,10 +66,12 @@ def make_learner(
         return SPGE(spec, num_controllers, seed=seed)
     settings = {"algorithm": spec} if isinstance(spec, str) else dict(spec)
     check_setting_names(settings)
-    algorithm = settings.pop("algorithm", "nac")
+    algorithm = settings.pop("algorithm", "nac" if task is None else "auto")
     if algorithm not in LEARNER_ALGORITHMS:
         raise ValueError(f"unknown algorithm {algorithm!r}; expected one of {', '.join(LEARNER_ALGORITHMS)}")
     settings.setdefault("seed", seed)
+    refuse_foreign_settings(algorithm, settings)
+    algorithm, settings = resolve_auto(algorithm, settings, None if task is None else time_scale_of(task))
     if algorithm in ("nac", "ac"):
         return build_acil(algorithm, num_controllers, state_dim, settings, phi=features)
     return make_learner_by_name(algorithm, num_controllers, state_dim, settings)
@@ -71,23 +79,33 @@ def make_learner(
 
 def _is_acil(spec: LearnerSpec) -> bool:
     if isinstance(spec, str):
-        return spec in ("nac", "ac")
-    return isinstance(spec, Mapping) and spec.get("algorithm", "nac") in ("nac", "ac")
+        return spec in ("nac", "ac", "auto")
+    return isinstance(spec, Mapping) and spec.get("algorithm", "nac") in ("nac", "ac", "auto")
 
 
 @dataclass
 class MixtureResult:
-    """What learn_mixture learned, and how it got there."""
+    """What learn_mixture learned, and how it got there.
 
-    final_probabilities: np.ndarray  # pi_theta = softmax(theta) at the end (SPGE: unperturbed)
-    output_probabilities: np.ndarray  # the algorithm's answer (ACIL: pi of the output iterate theta_T^)
+    `mixture` says what the probabilities are. "stationary": pi_theta = softmax(theta), the one
+    mixture used in every state. "state-averaged" (a contextual learner, pi_Theta(m | s) =
+    softmax(Theta f(s)), policy_features other than none): the mean of pi_Theta(. | s_t) over the
+    states visited since the previous checkpoint; the per-state probabilities are
+    `learner.probabilities(state)`, and `learner.theta` is Theta (M x d) flat.
+    """
+
+    final_probabilities: np.ndarray  # (M,): the mixture at the end (SPGE: unperturbed); see `mixture`
+    output_probabilities: np.ndarray  # the algorithm's answer (ACIL: pi of the output iterate theta_T^; contextual:
+    # at the latest state)
     steps: np.ndarray  # the checkpoints of the trajectory (steps done)
-    probabilities: np.ndarray  # checkpoints x M: pi_theta's trajectory
+    probabilities: np.ndarray  # checkpoints x M: the mixture's trajectory; see `mixture`
     episode_returns: np.ndarray  # sum of rewards of every episode that ended (terminated or truncated)
     episode_lengths: np.ndarray  # their lengths
     terminated: np.ndarray  # per ended episode: True when it terminated, False when it was cut
     restarts: int  # transitions whose s' was a reset the learner asked for
     selected: np.ndarray  # the controller of every step
+    mixture: str = STATIONARY_MIXTURE  # "stationary", or "state-averaged" for a contextual learner
+    learner: Learner | None = None  # the learner itself: probabilities(state) per state
 
     @property
     def episodes(self) -> int:
@@ -132,7 +150,7 @@ def learn_mixture(
     recorder = EpisodeRecorder(controlled_env(env, policies, seed))
     if not hasattr(learner, "observe"):
         count = len(policies) if policies is not None else _controller_count(env)
-        learner = make_learner(learner, count, recorder.state_dim, seed=seed)
+        learner = make_learner(learner, count, recorder.state_dim, seed=seed, task=recorder)
     elif policies is not None and len(learner.probabilities()) != len(policies):
         raise ValueError(f"the learner mixes {len(learner.probabilities())} controllers, but {len(policies)} "
                          "policies were given")
@@ -147,6 +165,7 @@ def learn_mixture(
         final_probabilities=rollout.probabilities[-1], output_probabilities=np.asarray(learner.output_probabilities()),
         steps=np.asarray(rollout.steps), probabilities=rollout.probabilities, episode_returns=returns,
         episode_lengths=lengths, terminated=terminated, restarts=rollout.restarts, selected=rollout.selected,
+        mixture=rollout.mixture, learner=learner,
     )
 
 

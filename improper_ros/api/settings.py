@@ -1,8 +1,8 @@
 """Every setting name a learner's settings mapping may hold, and a refusal naming the nearest ones.
 
-core.learners.make_learner ignores names it does not use (the mixer hands it all of its ROS
-parameters); a researcher's mapping is checked here first, so `actor_step` or
-`spge_rollout_lenght` is refused instead of silently doing nothing.
+A researcher's mapping is checked here first, so `actor_step` or `spge_rollout_lenght` is refused
+instead of silently doing nothing; a valid name of another algorithm (spge with actor_step_size)
+is then refused by core.learners.refuse_foreign_settings, naming the algorithms it belongs to.
 """
 
 from __future__ import annotations
@@ -12,11 +12,12 @@ from collections.abc import Mapping
 from typing import Any
 
 from improper_ros.core.acil_variants import VARIANT_FIELDS
-from improper_ros.core.learners import SPGE_FIELDS
+from improper_ros.core.learners import BLOCKS_FIELDS, SPGE_FIELDS
 
 SETTING_NAMES: tuple[str, ...] = (
     "algorithm", "variant", "seed", "theta_init", *VARIANT_FIELDS,
     *(f"spge_{name}" for name in SPGE_FIELDS), "exp3_learning_rate", "exp3_exploration", "fixed_probabilities",
+    *(f"blocks_{name}" for name in BLOCKS_FIELDS),
 )
 
 

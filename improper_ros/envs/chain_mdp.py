@@ -27,6 +27,7 @@ from collections.abc import Sequence
 import numpy as np
 
 NUM_STATES = 10
+DISCOUNT = 0.9  # the value the appendix compares mixtures by: V(s_1) = E[gamma^(T-1)], T the steps to s_10
 BACK, FORWARD = 0, 1
 GOAL = NUM_STATES - 1  # s_10, 0-based
 

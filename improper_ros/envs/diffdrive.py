@@ -20,7 +20,12 @@ when the robot leaves the track (|cross-track error| > departure_distance). Leav
 the episode: the robot is put back at the start at rest, and the step says departed.
 
 Laps: progress along the course is integrated from the projected index; each full course length
-completes a lap, whose time (sim seconds since the previous lap or the start) is recorded.
+completes a lap, whose time (sim seconds since the previous lap or the start) is recorded. On an
+open course (a course file whose last waypoint is not its first) reaching the last point completes
+the lap and ends the episode: the robot is put back at the start, at rest, and the step says
+reached_end (no penalty: the course was driven).
+
+The course is the built-in `course`, or `course_file` when set (envs/course_file.py).
 """
 
 from __future__ import annotations
@@ -34,7 +39,8 @@ import numpy as np
 import pybullet
 
 from improper_ros.envs.cartpole_urdf import find_urdf
-from improper_ros.envs.courses import COURSES, Course, build_course
+from improper_ros.envs.course_file import load_course
+from improper_ros.envs.courses import COURSES, Course
 
 STATE_LABELS = ("cross_track_error", "heading_error", "speed", "yaw_rate", "curvature_ahead")
 URDF = "diffdrive.urdf"
@@ -44,6 +50,7 @@ LEFT_WHEEL, RIGHT_WHEEL = "left_wheel_joint", "right_wheel_joint"
 @dataclass(frozen=True)
 class DiffDriveConfig:
     course: str = "chicane"
+    course_file: str = ""  # a course file (envs/course_file.py); replaces `course` when set
     physics_dt: float = 1.0 / 240.0
     max_speed: float = 2.0  # m/s
     max_yaw_rate: float = 3.0  # rad/s
@@ -107,6 +114,7 @@ class StepResult:
     reward: float
     departed: bool
     lap_completed: bool
+    reached_end: bool = False  # of an open course: the episode ended, the robot is back at the start
 
 
 @dataclass
@@ -129,7 +137,7 @@ class DiffDriveEnv:
 
     def __init__(self, config: DiffDriveConfig | None = None) -> None:
         self.config = config or DiffDriveConfig()
-        self.course: Course = build_course(self.config.course)
+        self.course: Course = load_course(self.config.course, self.config.course_file)
         urdf = find_urdf(URDF)
         self.geometry = wheel_geometry(urdf)
         self.client = pybullet.connect(pybullet.GUI if self.config.gui else pybullet.DIRECT)
@@ -198,8 +206,12 @@ class DiffDriveEnv:
         previous = self.index
         self._measure()
         n = len(self.course.points)
-        self.progress += (self.index - previous + n // 2) % n - n // 2
-        lap = self.progress >= n
+        if self.course.closed:
+            self.progress += (self.index - previous + n // 2) % n - n // 2
+            lap = self.progress >= n
+        else:
+            self.progress += self.index - previous
+            lap = self.index == n - 1 and self.progress > n // 2  # the end, driven to (not a start behind it)
         if lap:
             self.progress -= n
             self.stats.lap_times.append(self.time - self.lap_start)
@@ -213,8 +225,10 @@ class DiffDriveEnv:
         if departed:
             reward -= c.departure_penalty
             self.stats.departures += 1
+        reached_end = lap and not self.course.closed and not departed
+        if departed or reached_end:
             self.reset()
-        return StepResult(reward, departed, lap)
+        return StepResult(reward, departed, lap, reached_end)
 
     # --- readings -------------------------------------------------------------
     def pose(self) -> tuple[float, float, float]:

@@ -2,7 +2,7 @@
 
 Each wraps the simulator the paper's experiments use (envs.queues, envs.chain_mdp, envs.cartpole),
 so on the same seed and the same base actions it yields the same trajectory as
-experiments.paper.envs (test/test_gym_envs.py checks it). The actions are the base ones (a
+envs.controlled (test/test_gym_envs.py checks it). The actions are the base ones (a
 schedule, a chain move, a force); improper_ros.gym.ImproperEnv turns base policies into actions.
 
 - TwoQueue / Path4: a schedule index per slot; reward -sum of the queues; continuing (never

@@ -2,8 +2,10 @@
 
 Each reads the robot's pose (x, y, yaw) in the course's frame and keeps the index of the nearest
 course point between calls (a local search, courses.Course.project), so it follows a closed course
-lap after lap. They know nothing of the simulator; the path_follower node feeds them odometry and
-a received nav_msgs/Path.
+lap after lap. A pose farther than REFIND_DISTANCE from the course near that index (the robot was
+put back at the start: a departure, the end of an open course) is looked for on the whole course.
+They know nothing of the simulator; the path_follower node feeds them odometry and a course (a
+received nav_msgs/Path or a course file).
 
 - PurePursuit (Coulter 1992): steer onto the arc through the course point `lookahead` metres
   ahead: curvature kappa = 2 sin(alpha) / d, omega = v kappa. A short lookahead is a high gain
@@ -22,6 +24,7 @@ import numpy as np
 from improper_ros.envs.courses import Course
 
 FOLLOWER_METHODS = ("pure_pursuit", "stanley")
+REFIND_DISTANCE = 2.0  # m: beyond the simulator's departure distance (1 m), so only a reset gets here
 
 
 class _Follower:
@@ -38,6 +41,8 @@ class _Follower:
 
     def _locate(self, x: float, y: float) -> tuple[int, float]:
         self.index, cte = self.course.project(np.array([x, y]), self.index)
+        if abs(cte) > REFIND_DISTANCE:
+            self.index, cte = self.course.project(np.array([x, y]))
         return self.index, cte
 
 

@@ -1,4 +1,5 @@
-"""`improper-ros bench`: write BENCHMARKS.md; `bench latency` if that bench is installed.
+"""`improper-ros bench`: BENCHMARKS.md from the benches' JSON (experiments/benchmarks/registry.py);
+`--run` runs the benches first; `bench latency` if that bench is installed.
 
 register(subparsers) takes the top-level subparsers (improper_ros.cli).
 """
@@ -8,32 +9,23 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-LATENCY_CANDIDATES = (Path("build/latency.json"), Path("bench/latency.json"))
+from improper_ros.experiments.benchmarks.registry import BENCHES, named, short_name
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    parser = subparsers.add_parser("bench", help="benchmarks: BENCHMARKS.md (paper table, latency, ticks/s)")
+    names = sorted({short_name(b) for b in BENCHES})
+    parser = subparsers.add_parser(
+        "bench", help="benchmarks: write BENCHMARKS.md from every registered bench's JSON",
+        description="Render BENCHMARKS.md whole, one section per registered bench, each from the JSON its "
+                    "command writes; --run runs the commands first (what `make bench` does). "
+                    f"Benches: {', '.join(names)}.")
     parser.add_argument("--out", type=Path, default=Path("BENCHMARKS.md"))
-    parser.add_argument("--paper-dir", type=Path, default=Path("build/paper"),
-                        help="where `experiment paper` writes; run --quick there unless --reuse finds summary.json")
-    parser.add_argument("--reuse", action="store_true", help="use an existing DIR/summary.json")
-    parser.add_argument("--latency-json", type=Path, default=None,
-                        help=f"latency bench output (default: first of {[str(p) for p in LATENCY_CANDIDATES]})")
-    parser.add_argument("--ticks-script", type=Path, default=Path("bench/core_ticks_per_second.py"))
-    parser.add_argument("--soak-json", type=Path, default=Path("build/soak.json"),
-                        help="bench/soak.py output (make soak), included when the file exists")
-    parser.add_argument("--ablation-json", type=Path, default=Path("build/ablation.json"),
-                        help="bench/acil_ablation.py output (make bench runs it), included when the file exists")
-    parser.add_argument("--throughput-json", type=Path, default=Path("build/demo_throughput.json"),
-                        help="bench/demo_throughput.py output, included when the file exists")
-    parser.add_argument("--robot-json", type=Path, default=Path("build/robot.json"),
-                        help="bench/robot_mixture.py output (make bench runs it), included when the file exists")
-    parser.add_argument("--dwell-json", type=Path, default=Path("build/dwell.json"),
-                        help="bench/dwell_convergence.py output (make bench runs it), included when the file exists")
-    parser.add_argument("--trials-json", type=Path, default=Path("build/parallel_trials.json"),
-                        help="bench/parallel_trials.py output (make bench runs it), included when the file exists")
-    parser.add_argument("--contextual-json", type=Path, default=Path("build/contextual.json"),
-                        help="bench/contextual.py output (make bench runs it), included when the file exists")
+    parser.add_argument("--root", type=Path, default=Path("."),
+                        help="the checkout the commands run in and the JSON paths are under (default: here)")
+    parser.add_argument("--run", nargs="*", default=None, metavar="BENCH",
+                        help="run these benches' commands first (none named: every one)")
+    parser.add_argument("--missing", action="store_true", help="with --run: only the benches whose JSON is missing")
+    parser.add_argument("--list", action="store_true", help="print every bench's name, JSON and command, and exit")
     parser.set_defaults(func=run)
     benches = parser.add_subparsers(dest="bench")
     try:
@@ -44,15 +36,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from improper_ros.experiments.paper.benchmarks import write_benchmarks
-    from improper_ros.experiments.paper.pipeline import run_paper
+    from improper_ros.experiments.benchmarks import document
 
-    summary = args.paper_dir / "summary.json"
-    if not (args.reuse and summary.is_file()):
-        run_paper(args.paper_dir, "quick", cache=False)  # its wall time is reported: no cached trials
-    latency = args.latency_json or next((p for p in LATENCY_CANDIDATES if p.is_file()), None)
-    write_benchmarks(args.out, summary, latency, args.ticks_script, args.soak_json, args.ablation_json,
-                     args.throughput_json, args.dwell_json, args.trials_json,
-                     args.contextual_json, args.robot_json)
-    print(f"wrote {args.out}")
-    return 0
+    if args.list:
+        for bench in {b.command: b for b in BENCHES}.values():
+            print(f"{short_name(bench)}\t{bench.json}\t{bench.command}")
+        return 0
+    failed: list[str] = []
+    if args.run is not None:
+        try:
+            chosen = named(args.run or None)
+        except ValueError as error:
+            print(f"improper-ros bench: {error}")
+            return 2
+        failed = document.run(chosen, args.root, missing_only=args.missing)
+    document.write(args.out, args.root)
+    print(f"wrote {args.out}" + (f"; {len(failed)} bench(es) wrote no fresh JSON" if failed else ""))
+    return 1 if failed else 0

@@ -11,15 +11,10 @@ import dataclasses
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
+from improper_ros.experiments.paper.cartpole_config import LEARNERS, CartpoleExperimentConfig
 from improper_ros.experiments.paper.cartpole_operating_points import OPERATING_POINTS
-from improper_ros.experiments.paper.cartpole_table import (
-    LEARNERS,
-    CartpoleExperimentConfig,
-    format_table,
-    run_corner,
-    run_table,
-)
 from improper_ros.policies.lqr import PERTURBATIONS
 
 STDOUT = Path("-")
@@ -76,6 +71,8 @@ def register(experiment_subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.paper.cartpole_table import format_table, run_corner, run_table
+
     overrides = {name: getattr(args, name) for name in
                  ("perturbation", "perturbation_scale", "perturbation_seed", "spge_rollout_length")
                  if getattr(args, name) is not None}
@@ -165,12 +162,11 @@ def register_demo(demo_subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--executor", choices=("single", "events"), default=defaults.executor,
                         help="the mixer's rclpy executor (default %(default)s)")
     parser.add_argument("--json", action="store_true", help="print the summary as JSON")
-    parser.set_defaults(func=run_demo)
+    parser.set_defaults(func=run_cartpole)
 
 
-def run_demo(args: argparse.Namespace) -> int:
-    import os
-
+def run_cartpole(args: argparse.Namespace) -> int:
+    from improper_ros.experiments.cli.demo_runner import run_demo
     from improper_ros.experiments.demos.cartpole_demo import CartpoleDemoConfig, run_cartpole_demo
 
     config = CartpoleDemoConfig(steps=args.steps, seed=args.seed, episode_steps=args.episode_steps,
@@ -180,25 +176,20 @@ def run_demo(args: argparse.Namespace) -> int:
     except ValueError as error:
         print(f"improper-ros demo cartpole: {error}", file=sys.stderr)
         return 2
-    domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
-    summary = run_cartpole_demo(config, args.runs, domain, timeout=args.timeout)
-    if args.json:
-        print(json.dumps(summary, indent=2))
-        return 130 if summary.get("interrupted") else 0
-    if summary.get("interrupted"):
-        print(f"interrupted; partial report: {summary['run_dir']}/report.md")
-        return 130
-    result = summary["cartpole"]
-    ros, twin = result["ros"]["final_mixture"], result["twin"]["final_mixture"]
-    print(f"run: {summary['run_dir']}  ({result['ros_seconds']:.0f} s through ROS)")
-    print(f"final pi (K1, K2): ROS ({ros[0]:.3f}, {ros[1]:.3f})  in-process twin ({twin[0]:.3f}, {twin[1]:.3f})"
-          f"  max difference {result['max_probability_difference']:.3f}")
-    print(f"episodes: ROS {result['ros']['episodes']} ({result['ros']['falls']} falls), "
-          f"twin {result['twin']['episodes']} ({result['twin']['falls']} falls)")
-    evaluation = result.get("evaluation")
-    if evaluation:
-        row = evaluation["ros"]
-        print(f"learned mixture through ROS, frozen, {row['trials']} trials: {row['mean_steps']:.1f} mean steps "
-              f"upright, {row['falls']} falls (table: <= {evaluation['table_learned_falls_at_most']})")
-    print(f"report: {summary['run_dir']}/report.md")
-    return 0
+
+    def lines(summary: dict[str, Any]) -> list[str]:
+        result = summary["cartpole"]
+        ros, twin = result["ros"]["final_mixture"], result["twin"]["final_mixture"]
+        found = [f"run: {summary['run_dir']}  ({result['ros_seconds']:.0f} s through ROS)",
+                 f"final pi (K1, K2): ROS ({ros[0]:.3f}, {ros[1]:.3f})  in-process twin ({twin[0]:.3f}, "
+                 f"{twin[1]:.3f})  max difference {result['max_probability_difference']:.3f}",
+                 f"episodes: ROS {result['ros']['episodes']} ({result['ros']['falls']} falls), "
+                 f"twin {result['twin']['episodes']} ({result['twin']['falls']} falls)"]
+        evaluation = result.get("evaluation")
+        if evaluation:
+            row = evaluation["ros"]
+            found.append(f"learned mixture through ROS, frozen, {row['trials']} trials: {row['mean_steps']:.1f} mean "
+                         f"steps upright, {row['falls']} falls (table: <= {evaluation['table_learned_falls_at_most']})")
+        return [*found, f"report: {summary['run_dir']}/report.md"]
+
+    return run_demo(args, lambda domain: run_cartpole_demo(config, args.runs, domain, timeout=args.timeout), lines)

@@ -3,12 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import json
-import os
-import signal
-import sys
 from pathlib import Path
 from typing import Any
+
+from improper_ros.experiments.cli.demo_runner import run_demo
 
 
 def register(subparsers: Any) -> None:
@@ -36,18 +34,10 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     from improper_ros.experiments.demos.queue_demo import run_queue_demo
 
-    domain = args.domain_id if args.domain_id is not None else 100 + os.getpid() % 100
-    # SIGTERM stops the demo like Ctrl-C: every node it started is shut down cleanly
-    signal.signal(signal.SIGTERM, signal.default_int_handler)
-    try:
-        summary = run_queue_demo(args.steps, args.runs, domain, seed=args.seed, storage=args.storage)
-    except KeyboardInterrupt:
-        print("interrupted: every node was stopped; the partial bag is in runs/latest/bag", file=sys.stderr)
-        return 130
-    if args.json:
-        print(json.dumps(summary, indent=2))
-    else:
+    def lines(summary: dict[str, Any]) -> list[str]:
         probs = ", ".join(f"{k}={v:.3f}" for k, v in summary.get("final_probabilities", {}).items())
-        print(f"run: {summary['run_dir']}\nfinal probabilities: {probs}\n"
-              f"mean backlog (last 20%): {summary.get('mean_backlog')}\nreport: {summary['run_dir']}/report.md")
-    return 0
+        return [f"run: {summary['run_dir']}", f"final probabilities: {probs}",
+                f"mean backlog (last 20%): {summary.get('mean_backlog')}", f"report: {summary['run_dir']}/report.md"]
+
+    return run_demo(args, lambda domain: run_queue_demo(args.steps, args.runs, domain, seed=args.seed,
+                                                        storage=args.storage), lines)

@@ -15,7 +15,7 @@ def register(subparsers: Any) -> None:
     parser = subparsers.add_parser(
         "sweep", help="a grid of learner settings x seeds x paper cases, on local workers or a Dask cluster",
         description="Run every cell of GRID.yaml (keys: cases, algorithms, variant, steps, seeds, settings; "
-                    "see improper_ros/experiments/trials/sweep.py) over its seeds; print a table, write --json.")
+                    "see improper_ros/experiments/paper/sweep.py) over its seeds; print a table, write --json.")
     parser.add_argument("grid", type=Path, help="the grid, a YAML file")
     parser.add_argument("--json", type=Path, default=None, help="write the cells here")
     parser.add_argument("--cache", type=Path, default=None,
@@ -28,7 +28,7 @@ def register(subparsers: Any) -> None:
 def run(args: argparse.Namespace) -> int:
     import yaml
 
-    from improper_ros.experiments.trials.sweep import SweepError, run_sweep, table_lines
+    from improper_ros.experiments.paper.sweep import SweepError, run_sweep, table_lines
 
     try:
         grid = yaml.safe_load(args.grid.read_text(encoding="utf-8"))

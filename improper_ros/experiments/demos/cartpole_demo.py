@@ -33,7 +33,6 @@ flags) and logs/; runs/latest points at the newest run.
 
 from __future__ import annotations
 
-import json
 import os
 import signal
 import time
@@ -267,8 +266,11 @@ def compare(config: CartpoleDemoConfig, gains: dict[str, np.ndarray], bag: Path,
 def _cartpole_section(result: dict[str, Any]) -> str:
     ros, twin = result["ros"], result["twin"]
 
-    def pair(values: list[float]) -> str:
-        return f"({values[0]:.3f}, {values[1]:.3f})"
+    def number(value: float | None, digits: int) -> str:
+        return "n/a" if value is None else f"{value:.{digits}f}"  # None: not measured (strict JSON's null)
+
+    def pair(values: list[float | None]) -> str:
+        return f"({number(values[0], 3)}, {number(values[1], 3)})"
 
     lines = [
         "",
@@ -279,9 +281,9 @@ def _cartpole_section(result: dict[str, Any]) -> str:
         f"- Delta: {result['config']['perturbation']}, scale {result['config']['perturbation_scale']:g}, "
         f"seed {result['config']['perturbation_seed']}",
         f"- final softmax(theta) (K1, K2): ROS {pair(ros['final_mixture'])}, twin {pair(twin['final_mixture'])}, "
-        f"max difference {result['max_probability_difference']:.4f}",
+        f"max difference {number(result['max_probability_difference'], 4)}",
         f"- episodes: ROS {ros['episodes']} ({ros['falls']} falls), twin {twin['episodes']} ({twin['falls']} falls)",
-        f"- selections agree on {100 * result['selections_agree']:.2f}% of the steps; first difference at step "
+        f"- selections agree on {number(100 * result['selections_agree'], 2)}% of the steps; first difference at step "
         f"{result['first_selection_difference']}",
     ]
     evaluation = result.get("evaluation")
@@ -290,7 +292,7 @@ def _cartpole_section(result: dict[str, Any]) -> str:
             row = evaluation[key]
             lines.append(
                 f"- learned mixture {key} {pair(row['probabilities'])}, frozen, {row['trials']} trials of "
-                f"{row['max_steps']} steps: {row['mean_steps']:.1f} mean steps upright, {row['falls']} falls "
+                f"{row['max_steps']} steps: {number(row['mean_steps'], 1)} mean steps upright, {row['falls']} falls "
                 f"(table: <= {evaluation['table_learned_falls_at_most']})"
             )
     lines += ["", *(f"![{Path(name).stem}]({name})" for name in result["plots"]), ""]
@@ -313,7 +315,9 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
     import rclpy  # noqa: F401
 
     from improper_ros.evaluate.report import write_report
-    from improper_ros.experiments.demos.queue_demo import TickCounter, new_run_dir
+    from improper_ros.evaluate.strict_json import strict, write_json
+    from improper_ros.experiments.demos.graph_monitor import GraphMonitor, recorder_args
+    from improper_ros.experiments.demos.queue_demo import new_run_dir
     from improper_ros.experiments.paper.cartpole_table import theta_for
 
     config.validate()
@@ -326,14 +330,13 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
     processes: list[NodeProcess] = []
     interrupted = False
     started = time.monotonic()
-    counter = TickCounter(domain_id)
-    # rclpy.init (in TickCounter) took over SIGINT, which then only shuts its context down:
+    monitor = GraphMonitor(domain_id)
+    # rclpy.init (in GraphMonitor) took over SIGINT, which then only shuts its context down:
     # Ctrl-C (and SIGTERM) must interrupt this loop so every process is stopped cleanly
     previous = {sig: signal.signal(sig, _interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
     try:
-        processes.append(NodeProcess("recorder_node", [
-            "-p", f"topics:=[{', '.join(DEMO_TOPICS)}]", "-p", f"output:={run / 'bag'}",
-            "-p", f"storage:={config.storage}"], domain_id, logs / "recorder.log", "recorder"))
+        processes.append(NodeProcess("recorder_node", recorder_args(DEMO_TOPICS, run / "bag", config.storage),
+                                     domain_id, logs / "recorder.log", "recorder"))
         for name, key in zip(CONTROLLERS, ("K1", "K2"), strict=True):
             processes.append(NodeProcess("lqr_controller_node", [
                 *params, "-r", f"__node:={name}", "-p", f"gain:={_floats(gains[key])}"],
@@ -342,17 +345,19 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
         processes.append(NodeProcess("mixer_node", [
             *params, "-p", f"seed:={config.seed}", "-p", f"theta_init:={theta_init}",
             "-p", f"command_timeout:={config.command_timeout}"], domain_id, logs / "mixer.log", "mixer"))
-        time.sleep(2.0)  # let the recorder discover every topic before the first state
+        # paused until the recorder is ready (graph_monitor.py): the bag holds every step
         sim = NodeProcess("cartpole_sim_node", [
             *params, "-p", f"stop_after:={config.steps}", "-p", f"seed:={config.seed}", "-p", "min_subscribers:=4",
-            "-p", f"max_steps:={config.episode_steps}", "-p", f"urdf:={config.urdf}"],
+            "-p", f"max_steps:={config.episode_steps}", "-p", f"urdf:={config.urdf}", "-p", "paused:=true"],
             domain_id, logs / "cartpole_sim.log", "cartpole_sim")
         processes.append(sim)
+        monitor.wait_for_recorder()
+        monitor.unpause("/cartpole_sim")
         with tqdm(total=config.steps, desc="cartpole demo", unit="step", mininterval=1.0,
                   disable=not progress) as bar:
             while sim.alive():
                 time.sleep(0.5)
-                bar.update(max(0, min(counter.count, config.steps) - bar.n))
+                bar.update(max(0, min(monitor.count, config.steps) - bar.n))
                 dead = [p.name for p in processes if not p.alive() and p is not sim]
                 if dead:
                     raise RuntimeError(f"{', '.join(dead)} exited early; see {logs}")
@@ -361,12 +366,12 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
             bar.update(max(0, config.steps - bar.n))
         if sim.process.returncode != 0:
             raise RuntimeError(f"cartpole_sim exited with {sim.process.returncode}; see {logs / 'cartpole_sim.log'}")
-        time.sleep(1.0)  # the last messages reach the recorder
+        monitor.drain()
     except KeyboardInterrupt:
         interrupted = True
         print("\ninterrupted: stopping the nodes and reporting what was recorded")
     finally:
-        counter.close()
+        monitor.close()
         stop_all(processes)
         for sig, handler in previous.items():
             signal.signal(sig, handler)
@@ -374,16 +379,16 @@ def run_cartpole_demo(config: CartpoleDemoConfig, root: Path, domain_id: int, ti
     summary = write_report(run / "bag", run, progress=progress)
     if interrupted:
         summary.update(interrupted=True, run_dir=str(run), ros_seconds=ros_seconds)
-        (run / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+        write_json(run / "summary.json", summary)
         return summary
-    result = compare(config, gains, run / "bag", run)
+    result = strict(compare(config, gains, run / "bag", run))
     result["ros_seconds"] = ros_seconds
     result["run_dir"] = str(run)
-    (run / "cartpole.json").write_text(json.dumps(result, indent=2) + "\n", encoding="utf-8")
+    write_json(run / "cartpole.json", result)
     with open(run / "report.md", "a", encoding="utf-8") as report:
         report.write(_cartpole_section(result))
     summary["cartpole"] = result
     summary["plots"] = [*summary.get("plots", []), *result["plots"]]
     summary["run_dir"] = str(run)
-    (run / "summary.json").write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
+    write_json(run / "summary.json", summary)
     return summary

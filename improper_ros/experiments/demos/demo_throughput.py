@@ -18,12 +18,14 @@ message; a lean recorder that dropped some would not count as faster.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import os
 import re
 import subprocess
 import tempfile
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -125,24 +127,32 @@ def summarise(rounds: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
-def run_throughput(slots: int, rounds: int, baseline: str | None, timeout: float) -> dict[str, Any]:
-    work = Path(tempfile.mkdtemp(prefix="improper_ros_throughput_"))
+@contextlib.contextmanager
+def baseline_beside_this_tree(baseline: str | None, prefix: str) -> Iterator[tuple[Path, dict[str, Path]]]:
+    """A fresh work folder and the trees to run, "before" (the `baseline` commit; None: none) then "after"
+    (this checkout). The rounds point PYTHONPATH and the working folder at a tree; both are put back after."""
+    work = Path(tempfile.mkdtemp(prefix=prefix))
     trees = {"after": REPO_ROOT}
     if baseline:
         trees = {"before": baseline_tree(baseline, work / "before_tree"), **trees}
-    samples: dict[str, list[dict[str, Any]]] = {label: [] for label in trees}
     saved, cwd = os.environ.get("PYTHONPATH"), Path.cwd()
     try:
-        for turn in range(rounds):
-            for i, (label, tree) in enumerate(trees.items()):
-                result = run_round(tree, slots, DOMAIN_BASE + i, work / f"{label}_{turn}", timeout)
-                print(f"round {turn + 1}/{rounds} {label}: {slots / result['seconds']:.0f} slots/s", flush=True)
-                samples[label].append(result)
+        yield work, trees
     finally:
         os.chdir(cwd)
         os.environ.pop("PYTHONPATH", None)
         if saved is not None:
             os.environ["PYTHONPATH"] = saved
+
+
+def run_throughput(slots: int, rounds: int, baseline: str | None, timeout: float) -> dict[str, Any]:
+    with baseline_beside_this_tree(baseline, "improper_ros_throughput_") as (work, trees):
+        samples: dict[str, list[dict[str, Any]]] = {label: [] for label in trees}
+        for turn in range(rounds):
+            for i, (label, tree) in enumerate(trees.items()):
+                result = run_round(tree, slots, DOMAIN_BASE + i, work / f"{label}_{turn}", timeout)
+                print(f"round {turn + 1}/{rounds} {label}: {slots / result['seconds']:.0f} slots/s", flush=True)
+                samples[label].append(result)
     results: dict[str, Any] = {label: summarise(got) for label, got in samples.items()}
     if "before" in results:
         results["speedup"] = results["after"]["slots_per_second"] / results["before"]["slots_per_second"]

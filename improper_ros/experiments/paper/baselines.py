@@ -12,12 +12,12 @@ from typing import Any
 import numpy as np
 
 from improper_ros.envs import chain_mdp
+from improper_ros.experiments.paper import trial_tasks
 from improper_ros.experiments.paper.cases import PaperCase
 from improper_ros.experiments.paper.stats import tail_mean
-from improper_ros.experiments.trials import tasks
 from improper_ros.experiments.trials.tasks import Task
 
-CHAIN_DISCOUNT = 0.9
+CHAIN_DISCOUNT = chain_mdp.DISCOUNT
 
 
 def score_trial(case: PaperCase, trial: Any) -> float:
@@ -47,8 +47,9 @@ def _mixtures(case: PaperCase, grid: int) -> list[list[float]]:
 def baseline_tasks(case: PaperCase, steps: int, seeds: list[int], grid: int) -> list[Task]:
     """The trials the baselines need: every fixed mixture on every seed (queues), then EXP3 and AC."""
     found = [] if case.env == "chain" else [
-        tasks.trial(case, _fixed(probs), "default", steps, s) for probs in _mixtures(case, grid) for s in seeds]
-    return found + [tasks.trial(case, algorithm, "default", steps, s) for algorithm in ("exp3", "ac") for s in seeds]
+        trial_tasks.trial(case, _fixed(probs), "default", steps, s) for probs in _mixtures(case, grid) for s in seeds]
+    return found + [trial_tasks.trial(case, algorithm, "default", steps, s)
+                    for algorithm in ("exp3", "ac") for s in seeds]
 
 
 def baselines_from(case: PaperCase, seeds: list[int], grid: int, trials: list[Any],

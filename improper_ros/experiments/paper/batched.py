@@ -27,7 +27,7 @@ import numpy as np
 
 from improper_ros.core.mixture import softmax
 from improper_ros.core.spge import SPGE, SPGEConfig
-from improper_ros.experiments.paper.envs import episode_seed
+from improper_ros.envs.controlled import episode_seed
 
 
 class BatchedCartpole:

@@ -18,7 +18,6 @@ best mixture is the corner K_opt, and the learner must end at pi(K_opt) >= 0.9.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -27,25 +26,19 @@ from tqdm import tqdm
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learner import Learner
 from improper_ros.core.learners import make_learner as make_named_learner
+from improper_ros.core.rollout import UniformStream, run_rollout
 from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM
 from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-from improper_ros.experiments.paper.cartpole_operating_points import (
-    OPERATING_POINTS,
-    PAPER_DELTA,
-    PAPER_STD,
-    Delta,
-)
-from improper_ros.experiments.paper.envs import CartpoleControlledEnv
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
+from improper_ros.envs.controlled import CartpoleControlledEnv
+from improper_ros.experiments.paper.cartpole_config import CartpoleExperimentConfig
+from improper_ros.experiments.paper.cartpole_operating_points import PAPER_STD, Delta
 from improper_ros.policies.lqr import (
-    PERTURBATIONS,
     closed_loop_spectral_radius,
     linearised_model,
     lqr_gain,
     perturb_gain,
 )
 
-LEARNERS = ("spge", "spge-paper", "nac", "ac")
 # initial states of the evaluation trials are seeded apart from the learning episodes,
 # so every row of the table sees the same 100 starts and learning never sees them
 EVALUATION_SEED_BASE = 1_000_000
@@ -57,63 +50,6 @@ PAPER_TABLE_VALUES: dict[str, dict[str, Any]] = {
     "learned": {"mean_steps": 465, "falls": 8, "probabilities": [0.53, 0.47]},
     "K_opt": {"mean_steps": None, "falls": 0},
 }
-
-
-@dataclass
-class CartpoleExperimentConfig:
-    """Everything that defines one table; the defaults are the paper operating point (`at("paper")`)."""
-
-    urdf: str = "gym"
-    perturbation: str = PAPER_DELTA.perturbation
-    perturbation_scale: float = PAPER_DELTA.scale
-    perturbation_seed: int = PAPER_DELTA.seed
-    spge_rollout_length: int = OPERATING_POINTS["paper"].spge_rollout_length  # lt of learner "spge"
-    trials: int = 100
-    max_steps: int = 500
-    learner: str = "spge"
-    learning_steps: int = 150_000
-    # the corner from pi(K_opt) = 0.2 at the paper point: 150,000 steps reach ~0.45, 500,000 reach
-    # 0.91-0.99 (seeds 0-3)
-    corner_learning_steps: int = 500_000
-    initial_probability: float = 0.9
-    seed: int = 0
-
-    @classmethod
-    def at(cls, point: str, **overrides: Any) -> CartpoleExperimentConfig:
-        """The config of a named operating point ("paper" or "harsh") with overrides."""
-        if point not in OPERATING_POINTS:
-            raise ValueError(f"operating point must be one of {tuple(OPERATING_POINTS)}, got {point!r}")
-        chosen = OPERATING_POINTS[point]
-        settings: dict[str, Any] = {
-            "perturbation": chosen.delta.perturbation, "perturbation_scale": chosen.delta.scale,
-            "perturbation_seed": chosen.delta.seed, "spge_rollout_length": chosen.spge_rollout_length,
-        }
-        settings.update(overrides)
-        return cls(**settings)
-
-    def operating_point(self) -> str:
-        """The name of the operating point these settings are, or "custom"."""
-        for name, point in OPERATING_POINTS.items():
-            if point.delta == self.delta() and point.spge_rollout_length == self.spge_rollout_length:
-                return name
-        return "custom"
-
-    def validate(self) -> None:
-        if self.learner not in LEARNERS:
-            raise ValueError(f"learner must be one of {LEARNERS}, got {self.learner!r}")
-        if self.trials < 1 or self.max_steps < 1 or self.learning_steps < 0 or self.corner_learning_steps < 0:
-            raise ValueError("trials and max_steps must be >= 1, learning_steps and corner_learning_steps >= 0")
-        if self.spge_rollout_length < 0:
-            raise ValueError("spge_rollout_length must be >= 0")
-        if not 0.0 < self.initial_probability < 1.0:
-            raise ValueError("initial_probability must be in (0, 1)")
-        if self.perturbation not in PERTURBATIONS:
-            raise ValueError(f"perturbation must be one of {PERTURBATIONS}, got {self.perturbation!r}")
-        if self.perturbation_scale < 0.0:
-            raise ValueError("perturbation_scale must be >= 0")
-
-    def delta(self) -> Delta:
-        return Delta(self.perturbation, self.perturbation_scale, self.perturbation_seed)
 
 
 def design_gains(env: CartpoleEnv, delta: Delta) -> dict[str, np.ndarray]:
@@ -141,12 +77,26 @@ def evaluate_mixture(
     The controller of every step is drawn afresh from `probabilities` (the
     paper's ergodic mixture); trial t always starts from the same state.
     """
-    controlled = CartpoleControlledEnv(gains, env, seed, start_seed=lambda trial: EVALUATION_SEED_BASE + trial)
+    lengths, terminated = evaluation_episodes(env, gains, probabilities, 0, trials, seed, label, progress)
+    return {"mean_steps": float(np.mean(lengths)), "falls": int(sum(terminated))}
+
+
+def evaluation_episodes(env: CartpoleEnv, gains: list[np.ndarray], probabilities: np.ndarray, first: int,
+                        count: int, seed: int = 0, label: str = "", progress: bool = False,
+                        ) -> tuple[list[int], list[bool]]:
+    """Steps upright and whether it fell, in each of trials first .. first + count - 1 (evaluate_mixture's
+    trial t starts from CartpoleEnv.reset(seed=EVALUATION_SEED_BASE + t)).
+
+    Every step's controller is drawn from one stream (seeded `seed`) over these episodes, so episodes of a
+    mixture are those of evaluate_mixture only from trial 0 on; a single gain draws nothing that matters.
+    """
+    controlled = CartpoleControlledEnv(gains, env, seed,
+                                       start_seed=lambda trial: EVALUATION_SEED_BASE + first + trial)
     mixture = FixedMixture(probabilities, len(gains))
-    with tqdm(total=trials * env.config.max_steps, desc=label or "evaluate", disable=not progress,
+    with tqdm(total=count * env.config.max_steps, desc=label or "evaluate", disable=not progress,
               leave=False) as bar:
-        rollout = run_rollout(controlled, mixture, UniformStream(seed), episodes=trials, progress=bar.update)
-    return {"mean_steps": float(np.mean(rollout.episode_lengths)), "falls": int(sum(rollout.terminated))}
+        rollout = run_rollout(controlled, mixture, UniformStream(seed), episodes=count, progress=bar.update)
+    return [int(n) for n in rollout.episode_lengths], [bool(t) for t in rollout.terminated]
 
 
 def make_learner(
@@ -233,7 +183,7 @@ def learn_continuing(
     }
 
 
-def _env(config: CartpoleExperimentConfig) -> CartpoleEnv:
+def table_env(config: CartpoleExperimentConfig) -> CartpoleEnv:
     return CartpoleEnv(CartpoleConfig(urdf=config.urdf, max_steps=config.max_steps))
 
 
@@ -242,7 +192,7 @@ def theta_for(probability: float) -> list[float]:
     return [math.log(probability / (1.0 - probability)), 0.0]
 
 
-def _learner(config: CartpoleExperimentConfig, theta_init: list[float]) -> Learner:
+def table_learner(config: CartpoleExperimentConfig, theta_init: list[float]) -> Learner:
     return make_learner(config.learner, theta_init, config.seed, config.spge_rollout_length)
 
 
@@ -250,55 +200,66 @@ def _learner_settings(config: CartpoleExperimentConfig) -> dict[str, Any]:
     return {"spge_rollout_length": config.spge_rollout_length} if config.learner == "spge" else {}
 
 
+ROW_GAINS = {"K1": ("K1",), "K2": ("K2",), "learned": ("K1", "K2"), "K_opt": ("K_opt",)}  # the table's rows
+
+
 def run_table(config: CartpoleExperimentConfig, progress: bool = True) -> dict[str, Any]:
     """The table: K1, K2, the learned mixture of {K1, K2}, and K_opt."""
     config.validate()
-    with _env(config) as env:
+    with table_env(config) as env:
         gains = design_gains(env, config.delta())
-        pair = [gains["K1"], gains["K2"]]
-        learner = _learner(config, theta_for(config.initial_probability))
-        learning = learn_mixture(env, pair, learner, config.learning_steps, config.seed, progress)
+        learner = table_learner(config, theta_for(config.initial_probability))
+        learning = learn_mixture(env, [gains["K1"], gains["K2"]], learner, config.learning_steps, config.seed,
+                                 progress)
         learned = np.array(learning.pop("probabilities"))
 
-        def row(row_gains: list[np.ndarray], probs: np.ndarray, label: str) -> dict[str, Any]:
-            return evaluate_mixture(
-                env, row_gains, probs, config.trials, config.seed, label, progress
-            )
+        def row(name: str) -> dict[str, Any]:
+            probs = learned if name == "learned" else np.ones(1)
+            return evaluate_mixture(env, [gains[g] for g in ROW_GAINS[name]], probs, config.trials, config.seed,
+                                    name, progress)
 
-        model = linearised_model(env.model(), env.config.dt)
         result: dict[str, Any] = {
-            "K1": row([gains["K1"]], np.ones(1), "K1"),
-            "K2": row([gains["K2"]], np.ones(1), "K2"),
-            "learned": {**row(pair, learned, "learned"), "probabilities": learned.tolist()},
-            "K_opt": row([gains["K_opt"]], np.ones(1), "K_opt"),
-            "learning": {"algorithm": config.learner, **learning, **_learner_settings(config)},
-            "setup": {
-                "operating_point": config.operating_point(),
-                "gains": {name: gain.tolist() for name, gain in gains.items()},
-                "spectral_radius": {
-                    name: closed_loop_spectral_radius(model, gain) for name, gain in gains.items()
-                },
-                "perturbation": config.perturbation,
-                "perturbation_scale": config.perturbation_scale,
-                "perturbation_seed": config.perturbation_seed,
-                "paper_delta_std": PAPER_STD,
-                "trials": config.trials,
-                "max_steps": config.max_steps,
-                "initial_probability_K1": config.initial_probability,
-                "urdf": config.urdf,
-            },
+            "K1": row("K1"),
+            "K2": row("K2"),
+            "learned": {**row("learned"), "probabilities": learned.tolist()},
+            "K_opt": row("K_opt"),
+            "learning": learning_result(config, learning),
+            "setup": table_setup(config, env, gains),
             "paper_values": PAPER_TABLE_VALUES,
         }
     return result
 
 
+def table_setup(config: CartpoleExperimentConfig, env: CartpoleEnv, gains: dict[str, np.ndarray]) -> dict[str, Any]:
+    """What the table's numbers stand on: the operating point, the gains and their closed-loop spectral radii."""
+    model = linearised_model(env.model(), env.config.dt)
+    return {
+        "operating_point": config.operating_point(),
+        "gains": {name: gain.tolist() for name, gain in gains.items()},
+        "spectral_radius": {name: closed_loop_spectral_radius(model, gain) for name, gain in gains.items()},
+        "perturbation": config.perturbation,
+        "perturbation_scale": config.perturbation_scale,
+        "perturbation_seed": config.perturbation_seed,
+        "paper_delta_std": PAPER_STD,
+        "trials": config.trials,
+        "max_steps": config.max_steps,
+        "initial_probability_K1": config.initial_probability,
+        "urdf": config.urdf,
+    }
+
+
+def learning_result(config: CartpoleExperimentConfig, learning: dict[str, Any]) -> dict[str, Any]:
+    """The table's "learning" entry from learn_mixture's answer (without its probabilities)."""
+    return {"algorithm": config.learner, **learning, **_learner_settings(config)}
+
+
 def run_corner(config: CartpoleExperimentConfig, progress: bool = True) -> dict[str, Any]:
     """{K_opt, K_opt + Delta} from pi(K_opt) = 0.2; success means pi(K_opt) >= 0.9."""
     config.validate()
-    with _env(config) as env:
+    with table_env(config) as env:
         gains = design_gains(env, config.delta())
         pair = [gains["K_opt"], gains["K1"]]
-        learner = _learner(config, theta_for(0.2))
+        learner = table_learner(config, theta_for(0.2))
         learning = learn_mixture(env, pair, learner, config.corner_learning_steps, config.seed, progress)
     probabilities = learning.pop("probabilities")
     return {
@@ -307,7 +268,7 @@ def run_corner(config: CartpoleExperimentConfig, progress: bool = True) -> dict[
         "probabilities": probabilities,
         "success": probabilities[0] >= 0.9,
         "operating_point": config.operating_point(),
-        "learning": {"algorithm": config.learner, **learning, **_learner_settings(config)},
+        "learning": learning_result(config, learning),
     }
 
 

@@ -24,6 +24,9 @@ PAPER_POINT = OPERATING_POINTS["paper"]
 
 SIZES = ("tiny", "quick", "full")
 
+# the paper variant's budget, in multiples of the default's median steps ("> budget" proves >= SPEEDUP x)
+SPEEDUP = 100
+
 
 @dataclass(frozen=True)
 class Size:

@@ -15,6 +15,9 @@ simulates thousands of gains; the table then evaluates the pick on pybullet.
 
 from __future__ import annotations
 
+import dataclasses
+import functools
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -31,6 +34,8 @@ from improper_ros.experiments.paper.cartpole_operating_points import (
     Delta,
 )
 from improper_ros.experiments.paper.cartpole_table import EVALUATION_SEED_BASE, design_gains
+
+CHUNK = 50  # seeds per scan: one batch of the dynamics, and one trial-engine task
 
 
 def evaluation_starts(trials: int, initial_range: float) -> np.ndarray:
@@ -79,56 +84,122 @@ class DeltaSearch:
                                               "falls_band": list(FALLS_BAND), "trials": RULE_TRIALS}}
 
 
+@dataclass
+class ChunkScan:
+    """One chunk of a rung's seeds: K1's falls and mean steps for each seed, K2's for the seeds whose K1 lies
+    in the band (the candidates, as indices into the chunk)."""
+
+    std: float
+    seeds: list[int]
+    k1_falls: list[int]
+    k1_steps: list[float]
+    candidates: list[int]
+    k2_falls: list[int]
+    k2_steps: list[float]
+
+    def as_dict(self) -> dict[str, Any]:
+        return dataclasses.asdict(self)
+
+
+def scan_chunk(sim: BatchedCartpole, optimal: np.ndarray, starts: np.ndarray, max_steps: int, std: float,
+               seeds: np.ndarray, band: tuple[int, int] = FALLS_BAND) -> ChunkScan:
+    """Delta_i = std N(0, 1) from default_rng(seed) for each seed; K1 = K_opt + Delta everywhere, K2 = K_opt -
+    Delta only where K1 falls within the band (which changes the cost, not the answer)."""
+    low, high = band
+    deltas = np.stack([std * np.random.default_rng(int(s)).standard_normal(4) for s in seeds])
+    k1_falls, k1_steps = fixed_gain_falls(sim, optimal + deltas, starts, max_steps)
+    candidates = np.flatnonzero((k1_falls >= low) & (k1_falls <= high))
+    k2_falls, k2_steps = fixed_gain_falls(sim, optimal - deltas[candidates], starts, max_steps)
+    return ChunkScan(float(std), [int(s) for s in seeds], k1_falls.tolist(), k1_steps.tolist(),
+                     candidates.tolist(), k2_falls.tolist(), k2_steps.tolist())
+
+
+def chunk_seeds(seeds: int, chunk: int) -> list[np.ndarray]:
+    """Seeds 0 .. seeds - 1 of a rung, in chunks, in order."""
+    return [np.arange(first, min(first + chunk, seeds)) for first in range(0, seeds, chunk)]
+
+
+def pick_from(scans: Iterable[ChunkScan], band: tuple[int, int] = FALLS_BAND, progress: bool = False) -> DeltaSearch:
+    """The rule's answer from the chunks' scans in ladder order (rung by rung, each rung's chunks in seed
+    order): the first seed whose K1 and K2 both fall within the band. Scans after the pick are not read."""
+    low, high = band
+    search = DeltaSearch(pick=None)
+    rung: dict[str, Any] = {}
+    bar = tqdm(desc="delta rule", unit="seed", disable=not progress, leave=False)
+    for scan in scans:
+        if not rung or rung["std"] != scan.std:
+            rung = {"std": scan.std, "seeds_tried": 0, "k1_in_band": 0, "pick": None}
+            search.rungs.append(rung)
+        k2_falls = np.asarray(scan.k2_falls, dtype=np.int64)
+        both = np.asarray(scan.candidates, dtype=np.int64)[(k2_falls >= low) & (k2_falls <= high)]
+        if len(both):
+            index = int(both[0])
+            at = scan.candidates.index(index)
+            rung["seeds_tried"] += index + 1
+            rung["k1_in_band"] += at + 1
+            rung["pick"] = scan.seeds[index]
+            search.pick = Delta("absolute", scan.std, scan.seeds[index])
+            search.falls = {"K1": scan.k1_falls[index], "K2": scan.k2_falls[at],
+                            "K1_mean_steps": scan.k1_steps[index], "K2_mean_steps": scan.k2_steps[at]}
+            break
+        rung["seeds_tried"] += len(scan.seeds)
+        rung["k1_in_band"] += len(scan.candidates)
+        bar.update(len(scan.seeds))
+    bar.close()
+    return search
+
+
+def rule_setting(env: CartpoleEnv, trials: int = RULE_TRIALS) -> tuple[BatchedCartpole, np.ndarray, np.ndarray]:
+    """The batched dynamics, K_opt and the table's first `trials` evaluation starts, on env's cartpole."""
+    optimal = design_gains(env, Delta("absolute", 0.0, 0))["K_opt"]
+    return BatchedCartpole(env), optimal, evaluation_starts(trials, env.config.initial_range)
+
+
 def find_paper_delta(
     env: CartpoleEnv,
     ladder: tuple[float, ...] = STD_LADDER,
     seeds: int = SEEDS_PER_STD,
     band: tuple[int, int] = FALLS_BAND,
     trials: int = RULE_TRIALS,
-    chunk: int = 50,
+    chunk: int = CHUNK,
     progress: bool = False,
 ) -> DeltaSearch:
-    """The first (std, seed) of the rule on env's cartpole (see the module docstring).
-
-    Seeds are scanned in chunks in order; K2 is simulated only for the seeds
-    whose K1 already lies in the band, which changes the cost, not the answer.
-    """
-    sim = BatchedCartpole(env)
-    optimal = design_gains(env, Delta("absolute", 0.0, 0))["K_opt"]
-    starts = evaluation_starts(trials, env.config.initial_range)
-    max_steps = env.config.max_steps
-    low, high = band
-    search = DeltaSearch(pick=None)
-    bar = tqdm(total=len(ladder) * seeds, desc="delta rule", unit="seed", disable=not progress, leave=False)
-    for std in ladder:
-        rung: dict[str, Any] = {"std": std, "seeds_tried": 0, "k1_in_band": 0, "pick": None}
-        search.rungs.append(rung)
-        for first in range(0, seeds, chunk):
-            seed_range = np.arange(first, min(first + chunk, seeds))
-            deltas = np.stack([std * np.random.default_rng(int(s)).standard_normal(4) for s in seed_range])
-            k1_falls, k1_steps = fixed_gain_falls(sim, optimal + deltas, starts, max_steps)
-            candidates = np.flatnonzero((k1_falls >= low) & (k1_falls <= high))
-            k2_falls, k2_steps = fixed_gain_falls(sim, optimal - deltas[candidates], starts, max_steps)
-            both = candidates[(k2_falls >= low) & (k2_falls <= high)]
-            if len(both):
-                index = int(both[0])
-                at = int(np.flatnonzero(candidates == index)[0])
-                rung["seeds_tried"] += index + 1
-                rung["k1_in_band"] += at + 1
-                rung["pick"] = int(seed_range[index])
-                search.pick = Delta("absolute", std, int(seed_range[index]))
-                search.falls = {"K1": int(k1_falls[index]), "K2": int(k2_falls[at]),
-                                "K1_mean_steps": float(k1_steps[index]), "K2_mean_steps": float(k2_steps[at])}
-                bar.close()
-                return search
-            rung["seeds_tried"] += len(seed_range)
-            rung["k1_in_band"] += len(candidates)
-            bar.update(len(seed_range))
-    bar.close()
-    return search
+    """The first (std, seed) of the rule on env's cartpole (see the module docstring), scanning the chunks
+    in order and stopping at the pick."""
+    sim, optimal, starts = rule_setting(env, trials)
+    scans = (scan_chunk(sim, optimal, starts, env.config.max_steps, std, chunk_of, band)
+             for std in ladder for chunk_of in chunk_seeds(seeds, chunk))
+    return pick_from(scans, band, progress)
 
 
 def search_delta(urdf: str = "gym", max_steps: int = 500, progress: bool = False) -> dict[str, Any]:
     """The rule's search on a cartpole of this URDF and episode cap, as JSON data."""
     with CartpoleEnv(CartpoleConfig(urdf=urdf, max_steps=max_steps)) as env:
         return find_paper_delta(env, progress=progress).as_dict()
+
+
+# The search as trial-engine tasks: every chunk of the whole ladder is scanned, the pick read from them in
+# order. Rungs after the pick's are scanned for nothing (at the paper point, std 10 and 20: seeds that
+# fall within a few steps, cheap), the price of scanning all rungs at once.
+
+def search_chunks(ladder: tuple[float, ...] = STD_LADDER, seeds: int = SEEDS_PER_STD,
+                  chunk: int = CHUNK) -> list[tuple[float, int, int]]:
+    """(std, first seed, seeds) of every chunk of the ladder, in ladder order."""
+    return [(std, int(part[0]), len(part)) for std in ladder for part in chunk_seeds(seeds, chunk)]
+
+
+@functools.lru_cache(maxsize=2)
+def _rule_setting(urdf: str, max_steps: int) -> tuple[BatchedCartpole, np.ndarray, np.ndarray]:
+    with CartpoleEnv(CartpoleConfig(urdf=urdf, max_steps=max_steps)) as env:
+        return rule_setting(env)
+
+
+def scan_task(std: float, first: int, count: int, urdf: str = "gym", max_steps: int = 500) -> dict[str, Any]:
+    """scan_chunk of seeds first .. first + count - 1 at `std` (a worker builds the dynamics once)."""
+    sim, optimal, starts = _rule_setting(urdf, max_steps)
+    return scan_chunk(sim, optimal, starts, max_steps, std, np.arange(first, first + count)).as_dict()
+
+
+def search_from(scans: list[dict[str, Any]]) -> dict[str, Any]:
+    """search_delta's answer from scan_task's outcomes in search_chunks' order."""
+    return pick_from(ChunkScan(**scan) for scan in scans).as_dict()

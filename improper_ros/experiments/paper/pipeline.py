@@ -12,11 +12,13 @@ start until the mixture is within 0.05 of the phase's pi* and stays there to
 the phase's end (the next switch, or the end of the run); a run already inside
 the band at the phase's start is not credited.
 
-Every trial is a task (experiments/trials) run by one Engine, in two stages: first all cases'
-default trials, baselines and tables, then the paper-variant trials whose budgets the first stage
-sets. Results come back in task order and each trial has its own seed, so the summary does not
-depend on the number of workers or on which finished first; finished tasks are cached in
-OUT/.trials, so a run restarted with the same OUT runs only what is missing.
+Every trial is a task (experiments/trials) run by one Engine, in stages: each case's default trials
+and baselines, then its paper-variant trials, whose budgets they set; beside them the tables' tasks
+(tables.py: the delay table's trials, the falls table's learning and episodes, the delta rule's scans,
+the path-graph analysis's rollouts), none larger than a paper trial. Results come back in task order
+and each trial has its own seed, so the summary does not depend on the number of workers or on which
+finished first; finished tasks are cached in OUT/.trials, so a run restarted with the same OUT runs
+only what is missing.
 """
 
 from __future__ import annotations
@@ -25,37 +27,36 @@ import dataclasses
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from improper_ros.evaluate.convergence import enter_and_hold, median_steps
-from improper_ros.experiments.paper.cases import SIZE_SETTINGS, PaperCase, Phase, Size, case_steps, select_cases
-from improper_ros.experiments.paper.runner import Trial, run_trial
+from improper_ros.experiments.paper import trial_tasks
+from improper_ros.experiments.paper.cases import (
+    SIZE_SETTINGS,
+    SPEEDUP,
+    PaperCase,
+    Phase,
+    Size,
+    case_steps,
+    select_cases,
+)
+from improper_ros.experiments.paper.runner import Trial
 from improper_ros.experiments.paper.stats import c_t_summary
 from improper_ros.experiments.trials import tasks
 from improper_ros.experiments.trials.engine import Engine, Stage
 from improper_ros.experiments.trials.tasks import Outcome, Task
 
-SPEEDUP = 100
-
-
-def cartpole_setup() -> tuple[dict[str, np.ndarray], Any]:
-    """Gains of Fig. 2(a)/(b): the cartpole table's Delta at the paper's operating point."""
-    from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
-    from improper_ros.experiments.paper.cartpole_operating_points import PAPER_DELTA
-    from improper_ros.experiments.paper.cartpole_table import design_gains
-
-    env = CartpoleEnv(CartpoleConfig())
-    gains = design_gains(env, PAPER_DELTA)
-    return {"K_opt": gains["K_opt"], "K_opt+Delta": gains["K1"], "K_opt-Delta": gains["K2"]}, env
+if TYPE_CHECKING:  # the tables' module loads the simulator
+    from improper_ros.experiments.paper.tables import TablePlan
 
 
 def cartpole_mixture_target(points: int, trials: int) -> dict[str, Any]:
     """Middle of the plateau of most steps upright over a grid of p = pi(K_opt + Delta)."""
     from improper_ros.experiments.paper.cartpole_table import evaluate_mixture
 
-    gains, env = tasks.cartpole_setup()
+    gains, env = trial_tasks.cartpole()
     pair = [gains["K_opt+Delta"], gains["K_opt-Delta"]]
     grid = np.linspace(0.0, 1.0, points)
     upright = [evaluate_mixture(env, pair, np.array([p, 1 - p]), trials, progress=False)["mean_steps"] for p in grid]
@@ -82,27 +83,13 @@ def _phase_hits(trials: list[Trial], phase: Phase) -> dict[str, Any]:
     return {"hits": hits, "median_hit": median_steps(hits), "started_inside": sum(f.started_inside for f in found)}
 
 
-def paper_trial(case: PaperCase, steps: int, seed: int, cartpole: Any | None) -> Trial:
-    """One paper-variant trial of a stationary case for `steps` steps (batched physics for the cartpole)."""
-    if case.env == "cartpole":
-        from improper_ros.core.spge import SPGEConfig
-        from improper_ros.experiments.paper.batched import spge_cartpole_trial
-        from improper_ros.experiments.paper.runner import initial_theta
-
-        gains, env = cartpole
-        config = SPGEConfig(theta_init=initial_theta(case, seed), gradient_norm=10.0)  # as make_learner's paper
-        checkpoints, mixtures, _ = spge_cartpole_trial(config, [gains[n] for n in case.controllers], env, steps,
-                                                       seed, case.record_every)
-        return Trial(seed, checkpoints, mixtures, np.empty(0), 0)
-    return run_trial(case, case.family, "paper", steps, seed)
-
-
 class CasePlan:
     """One case's tasks and how their outcomes make the case's result.
 
-    Stage 1: the default variant over the whole schedule (trial k with seed `seed + k`), the baselines
-    of an ACIL case, the cartpole's grid target. Stage 2: the paper variant phase by phase, with a budget
-    of SPEEDUP x the default's median steps (so "> budget" proves >= SPEEDUP x).
+    Stage 1: the default variant over the whole schedule (trial k with seed `seed + k`), the cartpole's
+    grid target. Stage 2: the paper variant phase by phase, with a budget of SPEEDUP x the default's
+    median steps (so "> budget" proves >= SPEEDUP x). Apart, waited for by nothing but the result: the
+    baselines of an ACIL case.
     """
 
     def __init__(self, case: PaperCase, size: Size, seed: int) -> None:
@@ -113,27 +100,32 @@ class CasePlan:
 
     def first_tasks(self) -> list[Task]:
         case, size = self.case, self.size
-        found = [tasks.trial(case, case.family, "default", self.steps, self.seed + s) for s in range(size.trials)]
+        found = [trial_tasks.trial(case, case.family, "default", self.steps, self.seed + s) for s in range(size.trials)]
         if case.name == "spge_cartpole_mixture":
             found.append(tasks.call("improper_ros.experiments.paper.pipeline:cartpole_mixture_target",
                                     points=size.baseline_grid, trials=min(size.cartpole_trials, 30)))
-        if case.family == "nac":
-            from improper_ros.experiments.paper.baselines import baseline_tasks
-
-            found += baseline_tasks(case, self.steps, self.baseline_seeds, size.baseline_grid)
         return found
+
+    def baseline_tasks(self) -> list[Task]:
+        if self.case.family != "nac":
+            return []
+        from improper_ros.experiments.paper.baselines import baseline_tasks
+
+        return baseline_tasks(self.case, self.steps, self.baseline_seeds, self.size.baseline_grid)
+
+    def take_baselines(self, outcomes: list[Outcome]) -> None:
+        self.seconds += sum(o.seconds for o in outcomes)
+        self.baseline_outcomes = [o.value for o in outcomes]
 
     def take_first(self, outcomes: list[Outcome]) -> None:
         self.seconds += sum(o.seconds for o in outcomes)
         count = self.size.trials
         self.default = [o.value for o in outcomes[:count]]
-        rest = outcomes[count:]
         self.extra: dict[str, Any] = {}
         if self.case.name == "spge_cartpole_mixture":
-            self.extra["grid_target"] = rest[0].value
-            self.case = dataclasses.replace(self.case, target=tuple(rest[0].value["target"]))
-            rest = rest[1:]
-        self.baseline_outcomes = [o.value for o in rest]
+            grid = outcomes[count].value
+            self.extra["grid_target"] = grid
+            self.case = dataclasses.replace(self.case, target=tuple(grid["target"]))
         case, size = self.case, self.size
         self.phases = []
         for phase in case.phases(self.steps):
@@ -149,7 +141,7 @@ class CasePlan:
     def paper_tasks_after(self, outcomes: list[Outcome]) -> list[Task]:
         """Stage 2's tasks, from stage 1's outcomes."""
         self.take_first(outcomes)
-        return [tasks.paper(self.case.phase_case(phase), budget, self.seed + s)
+        return [trial_tasks.paper(self.case.phase_case(phase), budget, self.seed + s)
                 for phase, _, _, budget in self.phases for s in range(self.size.paper_trials)]
 
     def result(self, paper_outcomes: list[Outcome]) -> dict[str, Any]:
@@ -199,29 +191,33 @@ def _concatenated_block(case: PaperCase, per_phase: list[list[Trial]]) -> dict[s
     return _variant_block(case, joined)
 
 
-def _table_tasks(size_name: str, size: Size, seed: int, selected: list[PaperCase]) -> dict[str, list[Task]]:
-    from improper_ros.experiments.paper.tables import delay_tasks, falls_tasks
+def _table_plans(size_name: str, size: Size, seed: int, selected: list[PaperCase]) -> list[TablePlan]:
+    from improper_ros.experiments.paper.tables import DelayPlan, FallsPlan, Path4AnalysisPlan
 
     tiny = size_name == "tiny"
-    found = {"delay_table": delay_tasks(size.delay_trials, seed=seed),
-             "falls_table": falls_tasks(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500,
-                                        search_delta=not tiny, seed=seed)}
+    found: list[TablePlan] = [DelayPlan(size.delay_trials, seed),
+                              FallsPlan(size.cartpole_trials, 300 if tiny else 150_000, 50 if tiny else 500,
+                                        search_delta=not tiny, seed=seed)]
     if any(c.name == "spge_path4" for c in selected):
-        found["path4_analysis"] = [tasks.call("improper_ros.experiments.paper.path4_analysis:mer_vs_max_weight",
-                                              case=select_cases(["spge_path4"])[0], pairs=size.path4_pairs,
-                                              seed=seed)]
+        found.append(Path4AnalysisPlan(select_cases(["spge_path4"])[0], size.path4_pairs, seed))
     return found
 
 
-def _tables_from(size: Size, seed: int, outcomes: dict[str, list[Outcome]]) -> dict[str, Any]:
-    from improper_ros.experiments.paper.tables import delay_table_from, falls_table_from
+def _submission_order(plans: list[CasePlan], trials: dict[str, Stage], baselines: dict[str, Stage],
+                      tables: dict[str, list[Stage]]) -> list[Stage]:
+    """The stages in the order the engine takes them up (results never depend on it; the wall time does).
 
-    found = {"delay_table": delay_table_from(size.delay_trials, [o.value for o in outcomes["delay_table"]],
-                                             seed=seed),
-             "falls_table": falls_table_from([o.value for o in outcomes["falls_table"]])}
-    if "path4_analysis" in outcomes:
-        found["path4_analysis"] = outcomes["path4_analysis"][0].value
-    return found
+    First the cases whose paper variant runs step by step (queues, the chain), whose paper trials can take
+    SPEEDUP x their default's median steps: started early, the longest of them is done long before the
+    run; then the cartpole cases, whose paper variant runs batched and short, and the tables' stages
+    with follow-ups (the falls table's learned rows); last what nothing waits for, the baselines and
+    the other tables' tasks, which fill the workers to the end.
+    """
+    sequential = [trials[p.case.name] for p in plans if p.case.env != "cartpole"]
+    batched = [trials[p.case.name] for p in plans if p.case.env == "cartpole"]
+    table_stages = [stage for found in tables.values() for stage in found]
+    return [*sequential, *batched, *(s for s in table_stages if s.then is not None), *baselines.values(),
+            *(s for s in table_stages if s.then is None)]
 
 
 def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = None,
@@ -243,29 +239,47 @@ def run_paper(out: Path, size_name: str = "quick", cases: list[str] | None = Non
     began = time.perf_counter()
     plans = [CasePlan(case, size, seed) for case in selected]
     with Engine(workers, scheduler, out / ".trials" if cache else None, progress, desc="paper") as engine:
-        table_tasks = _table_tasks(size_name, size, seed, selected) if tables else {}
+        table_plans = _table_plans(size_name, size, seed, selected) if tables else []
         # a case's paper-variant trials start as soon as its default trials are done (they set the budgets)
-        stages = [Stage(plan.first_tasks(), then=plan.paper_tasks_after) for plan in plans]
-        done = engine.run_stages([*stages, *(Stage(t) for t in table_tasks.values())])
-        results = {plan.case.name: plan.result(second) for plan, (_, second) in zip(plans, done, strict=False)}
-        table_outcomes = {name: first for name, (first, _) in zip(table_tasks, done[len(plans):], strict=True)}
-        ran, where = engine.ran, engine.where
+        trials = {plan.case.name: Stage(plan.first_tasks(), then=plan.paper_tasks_after) for plan in plans}
+        baselines = {plan.case.name: Stage(plan.baseline_tasks()) for plan in plans}
+        table_stages = {plan.name: plan.stages() for plan in table_plans}
+        order = _submission_order(plans, trials, baselines, table_stages)
+        done = {id(stage): outcomes for stage, outcomes in zip(order, engine.run_stages(order), strict=True)}
+        results = {}
+        for plan in plans:
+            plan.take_baselines(done[id(baselines[plan.case.name])][0])
+            results[plan.case.name] = plan.result(done[id(trials[plan.case.name])][1])
+        table_results = {plan.name: plan.result([done[id(stage)] for stage in table_stages[plan.name]])
+                         for plan in table_plans}
+        ran, where, timings = engine.ran, engine.where, list(engine.timings.values())
         hits = engine.cache.hits if engine.cache is not None else 0
         refused = engine.cache.rejected if engine.cache is not None else []
-    all_outcomes = [o for first, second in done for o in (*first, *second)]
+        removed = engine.cache.removed_partial if engine.cache is not None else []
+    all_outcomes = [o for first, second in done.values() for o in (*first, *second)]
     for name, result in results.items():
         plot_case(result, out / f"{name}.png")
     summary: dict[str, Any] = {"size": size_name, "size_settings": dataclasses.asdict(size), "seed": seed,
                                "cases": results}
-    if tables:
-        summary.update(_tables_from(size, seed, table_outcomes))
+    summary.update(table_results)
     summary["seconds"] = time.perf_counter() - began
     # the workers' CPU time: on a shared 2-core machine wall time also measures the other tenants
     summary["cpu_seconds"] = sum(o.cpu_seconds for o in all_outcomes)
+    longest = max(timings, key=lambda timing: timing[1], default=("", 0.0))
     summary["engine"] = {"where": where, "tasks": ran + hits, "ran": ran, "cached": hits,
-                         "refused_cache_entries": refused, "task_seconds": sum(o.seconds for o in all_outcomes)}
+                         "refused_cache_entries": refused, "removed_partial_files": removed,
+                         "task_seconds": sum(o.seconds for o in all_outcomes),
+                         "longest_task": {"label": longest[0], "seconds": longest[1]},
+                         "critical_path_seconds": critical_path(list(done.values()))}
     write_report(summary, out)
     return summary
+
+
+def critical_path(done: list[tuple[list[Outcome], list[Outcome]]]) -> float:
+    """The longest chain of tasks that must run one after the other: a stage's longest task, then its longest
+    follow-up (which starts only once the whole stage is done). No number of workers makes a run shorter."""
+    return max((max((o.seconds for o in first), default=0.0) + max((o.seconds for o in second), default=0.0)
+                for first, second in done), default=0.0)
 
 
 TIMINGS = ("seconds", "cpu_seconds", "engine")

@@ -17,10 +17,10 @@ from scipy.optimize import minimize_scalar
 
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learners import make_learner
+from improper_ros.core.rollout import Rollout
 from improper_ros.envs.queues import NETWORKS, QueueNetworkConfig, RatePhase
 from improper_ros.evaluate.convergence import enter_and_hold
 from improper_ros.experiments.paper.queue_run import run_queue
-from improper_ros.experiments.paper.rollout import Rollout
 
 
 @dataclass

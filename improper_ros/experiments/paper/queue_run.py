@@ -12,9 +12,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from improper_ros.core.learner import Learner
+from improper_ros.core.rollout import Rollout, UniformStream, run_rollout
+from improper_ros.envs.controlled import QueueEnv
 from improper_ros.envs.queues import QueueNetworkConfig
-from improper_ros.experiments.paper.envs import QueueEnv
-from improper_ros.experiments.paper.rollout import Rollout, UniformStream, run_rollout
 
 
 def run_queue(

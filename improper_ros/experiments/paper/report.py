@@ -9,8 +9,7 @@ from typing import Any
 from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM, SPGEConfig
 from improper_ros.envs import chain_mdp
 from improper_ros.evaluate.convergence import LATE, TOLERANCE, format_steps
-from improper_ros.experiments.paper.cases import two_queue_target
-from improper_ros.experiments.paper.pipeline import SPEEDUP
+from improper_ros.experiments.paper.cases import SPEEDUP, two_queue_target
 
 
 def _ratio(speedup: dict[str, Any] | None) -> str:

@@ -19,10 +19,10 @@ import numpy as np
 
 from improper_ros.core.learner import Learner
 from improper_ros.core.learners import make_learner as make_named_learner
+from improper_ros.core.rollout import ControlledEnv, UniformStream, run_rollout
 from improper_ros.core.spge import PAPER_CARTPOLE_GRADIENT_NORM, SPGE
 from improper_ros.experiments.paper.cases import PaperCase
 from improper_ros.experiments.paper.envs import make_env
-from improper_ros.experiments.paper.rollout import ControlledEnv, UniformStream, run_rollout
 
 VARIANTS = ("default", "paper")
 
@@ -34,6 +34,25 @@ class Trial:
     probabilities: np.ndarray  # checkpoints x M
     costs: np.ndarray  # -reward of every step
     episodes: int
+
+    def to_arrays(self) -> dict[str, np.ndarray]:
+        """Plain arrays, for the trial cache (experiments.trials.cache)."""
+        return {"seed": np.array(self.seed), "steps": np.asarray(self.steps, dtype=np.int64),
+                "probabilities": np.asarray(self.probabilities, dtype=float),
+                "costs": np.asarray(self.costs, dtype=float), "episodes": np.array(self.episodes)}
+
+    @classmethod
+    def from_arrays(cls, arrays: Mapping[str, np.ndarray]) -> Trial:
+        """The trial to_arrays() wrote; ValueError for anything else."""
+        if set(arrays) != {"seed", "steps", "probabilities", "costs", "episodes"}:
+            raise ValueError(f"arrays {sorted(arrays)} are not a trial's")
+        steps, probabilities, costs = arrays["steps"], arrays["probabilities"], arrays["costs"]
+        if steps.ndim != 1 or steps.dtype.kind != "i" or probabilities.ndim != 2 or len(probabilities) != len(steps):
+            raise ValueError("checkpoints and probabilities do not match")
+        if costs.ndim != 1 or not np.all(np.isfinite(probabilities)):
+            raise ValueError("costs or probabilities are malformed")
+        return cls(int(arrays["seed"]), [int(s) for s in steps], probabilities.astype(float), costs.astype(float),
+                   int(arrays["episodes"]))
 
 
 def initial_theta(case: PaperCase, seed: int) -> list[float] | None:
@@ -50,8 +69,9 @@ def initial_theta(case: PaperCase, seed: int) -> list[float] | None:
 
 def learner_settings(algorithm: str, variant: str, case: PaperCase, seed: int) -> dict[str, Any]:
     """The flat settings core.learners.make_learner takes, for a case, a variant and a seed."""
-    settings: dict[str, Any] = {"variant": "paper" if variant == "paper" else "robust",
-                                "theta_init": initial_theta(case, seed), "seed": seed}
+    settings: dict[str, Any] = {"theta_init": initial_theta(case, seed), "seed": seed}
+    if algorithm in ("nac", "ac", "spge"):  # the learners with a paper variant
+        settings["variant"] = "paper" if variant == "paper" else "robust"
     if algorithm == "spge" and variant == "paper":
         # the paper rescales GradValue to norm 10 in the cartpole runs only
         settings["spge_gradient_norm"] = PAPER_CARTPOLE_GRADIENT_NORM if case.env == "cartpole" else None

@@ -2,29 +2,32 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
+from typing import Any
 
 
-def parallel_trials_lines(path: Path | None) -> list[str]:
-    lines = ["## Paper trials across workers (bench/parallel_trials.py)", ""]
-    if path is None or not path.is_file():
-        return [*lines, "Not measured in this run (`make bench` runs it).", ""]
-    result = json.loads(path.read_text())
+def parallel_trials_lines(result: dict[str, Any]) -> list[str]:
+    """1 against 2 workers side by side, and the full-size case with its extrapolation when the run had one."""
     wall = result["wall_seconds"]
     met = "met" if result["speedup"] >= result["target_speedup"] else "not met"
-    lines += [f"From `{path}`, written by `{result['command']}` on {result['cpus']} CPUs: the {result['size']} size "
-              f"({result['tasks']} tasks, cases: {result['cases']}"
-              f"{'' if result.get('tables', True) else ', without the tables'}), each run on fresh worker processes, "
-              "no cache.", "",
-              "| workers | wall time | speed-up |", "|---|---|---|",
-              f"| 1 | {wall['1']:.0f} s | 1.00x |", f"| 2 | {wall['2']:.0f} s | {result['speedup']:.2f}x |", "",
-              f"Target: at least {result['target_speedup']:.1f}x with 2 workers: {met}. The two summaries are "
-              f"{'identical' if result['identical'] else 'NOT identical'} but for timings.", ""]
+    lines = [f"On {result['cpus']} CPUs: the {result['size']} size ({result['tasks']} tasks, cases: {result['cases']}"
+             f"{'' if result.get('tables', True) else ', without the tables'}), each run on fresh worker processes, "
+             "no cache.", "",
+             "| workers | wall time | speed-up |", "|---|---|---|",
+             f"| 1 | {wall['1']:.0f} s | 1.00x |", f"| 2 | {wall['2']:.0f} s | {result['speedup']:.2f}x |", "",
+             f"Target: at least {result['target_speedup']:.1f}x with 2 workers: {met}. The two summaries are "
+             f"{'identical' if result['identical'] else 'NOT identical'} but for timings."]
+    balance = result.get("load_balance")
+    if balance:
+        longest = balance["longest_task"]
+        lines += ["", f"Load balance, from the 1-worker run's task times: {balance['task_seconds']:.0f} task-seconds; "
+                  f"the longest task {longest['seconds']:.0f} s (`{longest['label']}`); the longest chain of tasks "
+                  f"that run one after another (a stage's longest task, then its longest follow-up) "
+                  f"{balance['critical_path_seconds']:.0f} s. So {balance['workers']} workers need at least "
+                  f"{balance['shortest_wall_seconds']:.0f} s: at most {balance['best_speedup']:.2f}x."]
     full = result.get("full")
     if full:
-        lines += [f"Full size, case `{full['case']}` on {full['workers']} workers: {full['wall_seconds']:.0f} s wall "
-                  f"({full['task_seconds']:.0f} task-seconds)."]
+        lines += ["", f"Full size, case `{full['case']}` on {full['workers']} workers: {full['wall_seconds']:.0f} s "
+                  f"wall ({full['task_seconds']:.0f} task-seconds)."]
         extrapolated = full.get("extrapolated")
         if extrapolated:
             scope = "the whole full size" if result["cases"] == "all" else "the full size of this run's cases"
@@ -34,5 +37,4 @@ def parallel_trials_lines(path: Path | None) -> list[str]:
                       f"{extrapolated['task_seconds'] / 3600:.1f} task-hours, "
                       f"{extrapolated['wall_seconds_2_workers'] / 3600:.1f} h wall on 2 workers. The ratio differs "
                       "between cases (their paper budgets do), so this is an estimate, not a measurement."]
-        lines += [""]
     return lines

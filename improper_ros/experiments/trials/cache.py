@@ -2,9 +2,12 @@
 
 An entry's name is its task's content key under a folder named for the package's version and a
 digest of its source: a code change starts a new folder instead of reusing results it might not
-reproduce. Entries are written atomically (temporary file, then rename) and hold no pickles: a
-Trial is an .npz of plain arrays, anything else JSON. Every entry is validated before it is used;
-one that does not validate is reported and recomputed, and left where it is.
+reproduce. Entries are written atomically (a temporary `.partial-*` file, then rename) and hold no pickles: a
+value with a result class is an .npz of plain arrays, anything else JSON. A run killed while it wrote
+leaves its temporary file behind: a cache opened later removes the `.partial-*` files older than
+itself (never a file of another name). Every entry is validated before it is used;
+one that does not validate is reported and recomputed, and left where it is. A value stored as
+arrays (a task's `result` class) is rebuilt by that class's from_arrays, which validates it.
 """
 
 from __future__ import annotations
@@ -15,6 +18,7 @@ import math
 import os
 import re
 import tempfile
+import time
 import zipfile
 from functools import lru_cache
 from importlib import metadata
@@ -23,11 +27,12 @@ from typing import Any
 
 import numpy as np
 
-from improper_ros.experiments.paper.runner import Trial
-from improper_ros.experiments.trials.tasks import Outcome, Task
+from improper_ros.experiments.trials.tasks import JSON, Outcome, Task, named
 
 MARKER = "improper_ros trial cache 1"
-_TRIAL_ARRAYS = {"marker", "key", "seed", "steps", "probabilities", "costs", "episodes", "seconds", "cpu_seconds"}
+PARTIAL = ".partial-"  # the prefix of an entry being written
+_ENTRY_ARRAYS = {"marker", "key", "seconds", "cpu_seconds"}
+_VALUE = "value."  # prefix of a value's own arrays in an .npz entry
 MAX_ENTRY_BYTES = 512 * 1024 * 1024  # a trial's arrays stay far below this; a bigger file is not ours
 
 
@@ -67,10 +72,23 @@ class TrialCache:
         self.folder.mkdir(parents=True, exist_ok=True)
         self.hits = 0
         self.rejected: list[str] = []
+        self.removed_partial = self._remove_partial(time.time())
+
+    def _remove_partial(self, opened: float) -> list[str]:
+        """Remove the torn entries an earlier run left (files named .partial-*, last written before `opened`)."""
+        removed = []
+        for path in self.folder.glob(f"{PARTIAL}*"):
+            try:
+                if path.is_file() and not path.is_symlink() and path.stat().st_mtime < opened:
+                    path.unlink()
+                    removed.append(path.name)
+            except FileNotFoundError:  # its run finished it, or another cache removed it
+                continue
+        return sorted(removed)
 
     def _path(self, task: Task) -> Path:
         name = re.sub(r"[^A-Za-z0-9_.+-]", "_", task.label.replace("/", "-"))[:80]
-        suffix = ".json" if task.kind == "call" else ".npz"
+        suffix = ".json" if task.result == JSON else ".npz"
         return self.folder / f"{name}-{task.key()}{suffix}"
 
     def get(self, task: Task) -> Outcome | None:
@@ -80,7 +98,7 @@ class TrialCache:
         try:
             if path.stat().st_size > MAX_ENTRY_BYTES:
                 raise ValueError(f"{path.stat().st_size} bytes is more than a cache entry holds")
-            outcome = _load_json(path, task) if task.kind == "call" else _load_trial(path, task)
+            outcome = _load_json(path, task) if task.result == JSON else _load_arrays(path, task)
         except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile, json.JSONDecodeError) as error:
             self.rejected.append(f"{path.name}: {error}")
             return None
@@ -89,20 +107,17 @@ class TrialCache:
 
     def put(self, task: Task, outcome: Outcome) -> None:
         path = self._path(task)
-        handle, temporary = tempfile.mkstemp(dir=self.folder, prefix=".partial-", suffix=path.suffix)
+        handle, temporary = tempfile.mkstemp(dir=self.folder, prefix=PARTIAL, suffix=path.suffix)
         try:
             with os.fdopen(handle, "wb") as stream:
-                if task.kind == "call":
+                if task.result == JSON:
                     stream.write(json.dumps({"marker": MARKER, "key": task.key(), "value": outcome.value,
                                              "seconds": outcome.seconds, "cpu_seconds": outcome.cpu_seconds},
                                             default=_plain).encode())
                 else:
-                    trial: Trial = outcome.value
-                    np.savez(stream, marker=np.array(MARKER), key=np.array(task.key()), seed=np.array(trial.seed),
-                             steps=np.asarray(trial.steps, dtype=np.int64),
-                             probabilities=np.asarray(trial.probabilities, dtype=float),
-                             costs=np.asarray(trial.costs, dtype=float), episodes=np.array(trial.episodes),
-                             seconds=np.array(outcome.seconds), cpu_seconds=np.array(outcome.cpu_seconds))
+                    arrays = {_VALUE + name: value for name, value in outcome.value.to_arrays().items()}
+                    np.savez(stream, marker=np.array(MARKER), key=np.array(task.key()),
+                             seconds=np.array(outcome.seconds), cpu_seconds=np.array(outcome.cpu_seconds), **arrays)
             os.replace(temporary, path)
         except BaseException:
             Path(temporary).unlink(missing_ok=True)
@@ -116,22 +131,15 @@ def _load_json(path: Path, task: Task) -> Outcome:
     return Outcome(entry["value"], _seconds(entry["seconds"]), _seconds(entry["cpu_seconds"]))
 
 
-def _load_trial(path: Path, task: Task) -> Outcome:
+def _load_arrays(path: Path, task: Task) -> Outcome:
     with np.load(path, allow_pickle=False) as entry:
-        if set(entry.files) != _TRIAL_ARRAYS:
-            raise ValueError(f"arrays {sorted(entry.files)} are not a trial's")
+        names = set(entry.files)
+        if not names >= _ENTRY_ARRAYS or not all(n in _ENTRY_ARRAYS or n.startswith(_VALUE) for n in names):
+            raise ValueError(f"arrays {sorted(names)} are not a cache entry's")
         if str(entry["marker"]) != MARKER or str(entry["key"]) != task.key():
             raise ValueError("not this task's cache entry")
-        steps, probabilities, costs = entry["steps"], entry["probabilities"], entry["costs"]
-        if steps.ndim != 1 or steps.dtype.kind != "i" or probabilities.ndim != 2 or len(probabilities) != len(steps):
-            raise ValueError("checkpoints and probabilities do not match")
-        if costs.ndim != 1 or not np.all(np.isfinite(probabilities)):
-            raise ValueError("costs or probabilities are malformed")
-        if int(entry["seed"]) != task.seed:
-            raise ValueError("the seed is not this task's")
-        trial = Trial(int(entry["seed"]), [int(s) for s in steps], probabilities.astype(float),
-                      costs.astype(float), int(entry["episodes"]))
-        return Outcome(trial, _seconds(entry["seconds"]), _seconds(entry["cpu_seconds"]))
+        value = named(task.result).from_arrays({n[len(_VALUE):]: entry[n] for n in names if n.startswith(_VALUE)})
+        return Outcome(value, _seconds(entry["seconds"]), _seconds(entry["cpu_seconds"]))
 
 
 def _seconds(value: Any) -> float:

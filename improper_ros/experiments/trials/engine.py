@@ -5,6 +5,12 @@ one pip package, `dask scheduler` / `dask worker ADDRESS` on any host, and a wor
 tasks run again elsewhere by the scheduler itself (distributed.scheduler.allowed-failures). The
 engine adds two things: a cache of finished tasks (so a restarted run does only what is missing)
 and results in the order the tasks were given, so aggregation never depends on completion order.
+
+Every task goes to Dask under one key prefix (DASK_PREFIX), so the scheduler sees one large group of
+independent tasks and queues them itself, handing the next one, by priority and then in the order
+given, to whichever worker is free; tasks of many small groups would each be sent to a worker up front
+on a guess of their length, and a long one could then wait behind another while a worker idles. The
+local workers take one task at a time (worker-saturation 1.0).
 """
 
 from __future__ import annotations
@@ -21,7 +27,9 @@ from tqdm import tqdm
 
 from improper_ros.experiments.trials import tasks as task_module
 from improper_ros.experiments.trials.cache import TrialCache, normalise
-from improper_ros.experiments.trials.tasks import Outcome, Task
+from improper_ros.experiments.trials.tasks import JSON, Outcome, Task
+
+DASK_PREFIX = "trial"  # the Dask key of a task: "trial-<task key>"
 
 
 class TaskFailed(RuntimeError):
@@ -47,20 +55,23 @@ class Engine:
         self.cache = TrialCache(cache) if cache is not None else None
         self.bar = tqdm(total=0, desc=desc, unit="trial", disable=not progress, dynamic_ncols=True)
         self.ran = 0  # tasks computed by this engine (not taken from the cache)
+        self.timings: dict[str, tuple[str, float]] = {}  # task key -> (label, worker seconds) of every outcome
         self._memo: dict[str, Outcome] = {}  # task key -> outcome: the same task twice runs once
         self._client: Any = None
         self._cluster: Any = None
 
     def __enter__(self) -> Engine:
         if self.scheduler is not None or self.workers > 0:
+            import dask
             from distributed import Client, LocalCluster
 
             if self.scheduler is not None:
                 self._client = Client(self.scheduler, set_as_default=True)
             else:
                 # one single-threaded process per worker: the trials are pure-Python/numpy loops
-                self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
-                                             dashboard_address=None, silence_logs=logging.ERROR)
+                with dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+                    self._cluster = LocalCluster(n_workers=self.workers, threads_per_worker=1, processes=True,
+                                                 dashboard_address=None, silence_logs=logging.ERROR)
                 self._client = Client(self._cluster, set_as_default=True)
         return self
 
@@ -101,13 +112,17 @@ class Engine:
         return self._distributed(runs)
 
     def _cached(self, task: Task) -> Outcome | None:
-        return self.cache.get(task) if self.cache is not None else None
+        outcome = self.cache.get(task) if self.cache is not None else None
+        if outcome is not None:
+            self.timings[task.key()] = (task.label, outcome.seconds)
+        return outcome
 
     def _finish(self, task: Task, outcome: Outcome) -> Outcome:
-        if task.kind == "call":
+        if task.result == JSON:
             outcome = Outcome(normalise(outcome.value), outcome.seconds, outcome.cpu_seconds)
         if self.cache is not None:
             self.cache.put(task, outcome)
+        self.timings[task.key()] = (task.label, outcome.seconds)
         self.ran += 1
         self.bar.set_postfix_str(task.label, refresh=False)
         return outcome
@@ -150,7 +165,7 @@ class Engine:
                 waiting[key] = [(run, level, position)]
                 tasks_by_key[key] = task
                 # follow-ups first: they are the long paper-variant trials that the run waits for at the end
-                completed.add(self._client.submit(_guarded, task, key=f"{task.label}-{key}", pure=False,
+                completed.add(self._client.submit(_guarded, task, key=f"{DASK_PREFIX}-{key}", pure=False,
                                                   priority=level))
             if not tasks:
                 done_level(run, level)

@@ -27,8 +27,8 @@ from typing import Any
 import numpy as np
 
 from improper_ros.evaluate.convergence import enter_and_hold, median_steps
+from improper_ros.experiments.paper import trial_tasks
 from improper_ros.experiments.paper.cases import CASES, SIZE_SETTINGS, PaperCase, case_steps
-from improper_ros.experiments.trials import tasks
 from improper_ros.experiments.trials.engine import Engine
 
 GRID_KEYS = {"cases", "algorithms", "variant", "steps", "seeds", "settings"}
@@ -120,7 +120,7 @@ def run_sweep(grid: Sweep | Mapping[str, Any], workers: int | None = None, sched
     for case, algorithm, settings in cells:
         _check_cell(case, algorithm, sweep.variant, settings)
     quick = SIZE_SETTINGS["quick"]
-    jobs = [tasks.trial(case, algorithm, sweep.variant, sweep.steps or case_steps(case, quick), seed,
+    jobs = [trial_tasks.trial(case, algorithm, sweep.variant, sweep.steps or case_steps(case, quick), seed,
                         settings=settings)
             for case, algorithm, settings in cells for seed in sweep.seeds]
     with Engine(workers, scheduler, cache, progress, desc="sweep") as engine:

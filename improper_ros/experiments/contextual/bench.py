@@ -29,13 +29,13 @@ from improper_ros.core.acil_addons import ADDON_NAMES
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learner import Learner
 from improper_ros.core.learners import make_learner
+from improper_ros.core.rollout import UniformStream, run_rollout
 from improper_ros.envs import chain_mdp
+from improper_ros.envs.controlled import ChainEnv, QueueEnv
 from improper_ros.envs.queues import PATH4_SCHEDULES, QueueNetworkConfig
 from improper_ros.evaluate.convergence import LATE
 from improper_ros.experiments.paper.baselines import CHAIN_DISCOUNT
 from improper_ros.experiments.paper.cases import PATH4_CONTROLLERS
-from improper_ros.experiments.paper.envs import ChainEnv, QueueEnv
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
 from improper_ros.experiments.paper.stats import tail_mean
 
 TWO = ("serve:0", "serve:1")

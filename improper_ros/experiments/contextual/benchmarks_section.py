@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import json
-from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -80,14 +78,6 @@ def _chain_lines(case: dict[str, Any]) -> list[str]:
         f"| always forward (gamma^8, the best any policy can do) | {case['always_forward']:.4f} |", "",
         f"Contextual above the (0.5, 0.5) mixture on {above} of {len(values)} seeds.", "",
     ]
-
-
-def contextual_section(path: Path) -> list[str]:
-    """The section with its heading and source, from the JSON at `path`."""
-    result = json.loads(path.read_text())
-    return ["", "## Contextual mixtures softmax(Theta f(s)) (`bench/contextual.py`)", "",
-            f"From `{path}`, written by `{result.get('command', 'bench/contextual.py')}`.", "",
-            *contextual_lines(result)]
 
 
 def contextual_lines(result: dict[str, Any]) -> list[str]:

@@ -8,7 +8,6 @@ course's start, with the controller draws of UniformStream(seed); metrics are me
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -17,14 +16,13 @@ import numpy as np
 
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.learners import make_learner
+from improper_ros.core.rollout import UniformStream, run_rollout
 from improper_ros.envs.diffdrive import DiffDriveConfig
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
-from improper_ros.experiments.paper.follower_rule import TICK_HZ
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
+from improper_ros.experiments.robot.follower_rule import TICK_HZ
 from improper_ros.policies.path_followers import FollowerSpec
 
 EVAL_SECONDS = 30.0
-GRID_STEP = 0.25
 LEARN_SETTINGS: dict[str, Any] = {"variant": "robust"}
 
 
@@ -43,16 +41,10 @@ class PolicyResult:
                 "mean_lap_time": self.mean_lap_time, "switches_per_second": self.switches_per_second}
 
 
-def simplex_grid(num_controllers: int, step: float = GRID_STEP) -> list[tuple[float, ...]]:
-    """Every probability vector whose entries are multiples of `step`."""
-    n = int(round(1.0 / step))
-    return [tuple(c / n for c in (*combo, n - sum(combo)))
-            for combo in itertools.product(range(n + 1), repeat=num_controllers - 1) if sum(combo) <= n]
-
-
 def evaluate_fixed(specs: Sequence[FollowerSpec], course: str, probabilities: Sequence[float], seed: int,
-                   seconds: float = EVAL_SECONDS) -> PolicyResult:
-    env = MixedFollowersEnv(specs, DiffDriveConfig(course=course))
+                   seconds: float = EVAL_SECONDS, course_file: str = "") -> PolicyResult:
+    """`probabilities` held for `seconds` on `course` (or the course in `course_file`)."""
+    env = MixedFollowersEnv(specs, DiffDriveConfig(course=course, course_file=course_file))
     try:
         probs = np.asarray(probabilities, dtype=float)
         rollout = run_rollout(env, FixedMixture(list(probs), len(specs)), UniformStream(seed),
@@ -67,9 +59,10 @@ def evaluate_fixed(specs: Sequence[FollowerSpec], course: str, probabilities: Se
 
 
 def learn_mixture(specs: Sequence[FollowerSpec], course: str, ticks: int, seed: int,
-                  settings: dict[str, Any] | None = None, algorithm: str = "nac") -> np.ndarray:
+                  settings: dict[str, Any] | None = None, algorithm: str = "nac",
+                  course_file: str = "") -> np.ndarray:
     """The learner's answer (output_probabilities) after `ticks` ticks of online learning from uniform."""
-    env = MixedFollowersEnv(specs, DiffDriveConfig(course=course))
+    env = MixedFollowersEnv(specs, DiffDriveConfig(course=course, course_file=course_file))
     try:
         learner = make_learner(algorithm, len(specs), MixedFollowersEnv.state_dim,
                                {**LEARN_SETTINGS, **(settings or {}), "seed": seed})

@@ -29,7 +29,9 @@ from improper_ros.envs.diffdrive import DiffDriveConfig
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
 from improper_ros.policies.path_followers import FollowerSpec
 
-LOOKAHEAD_LADDER = tuple(round(float(x), 2) for x in np.arange(0.2, 2.61, 0.1))
+# from 0.1 m: with the chosen follower's commands forwarded as they arrive (30 Hz), every lookahead from
+# 0.2 m follows the rounded rectangle within a millimetre at 1.5 and 2.0 m/s; 0.1 m at 2.0 m/s oscillates
+LOOKAHEAD_LADDER = tuple(round(float(x), 2) for x in np.arange(0.1, 2.61, 0.1))
 SPEED_LADDER = (1.5, 2.0)  # m/s
 CUT_DISTANCE = 0.05  # m of mean |cross-track error|: a follower that visibly cuts the corners
 RULE_SECONDS = 30.0
@@ -48,9 +50,10 @@ class FollowerRun:
                 "departures": self.departures, "lap_times": list(self.lap_times)}
 
 
-def run_alone(spec: FollowerSpec, course: str, seconds: float = RULE_SECONDS) -> FollowerRun:
-    """One follower held for `seconds` of sim time from the start of `course` (deterministic)."""
-    env = MixedFollowersEnv([spec], DiffDriveConfig(course=course))
+def run_alone(spec: FollowerSpec, course: str, seconds: float = RULE_SECONDS, course_file: str = "") -> FollowerRun:
+    """One follower held for `seconds` of sim time from the start of `course` (or the course in
+    `course_file`; deterministic)."""
+    env = MixedFollowersEnv([spec], DiffDriveConfig(course=course, course_file=course_file))
     try:
         for _ in range(int(round(seconds * TICK_HZ))):
             env.step(0)
@@ -60,14 +63,16 @@ def run_alone(spec: FollowerSpec, course: str, seconds: float = RULE_SECONDS) ->
         env.close()
 
 
-def pick_followers(course: str, progress: bool = False) -> dict[str, Any]:
-    """The rule's three FollowerSpecs for `course` (as dicts) and the ladders' numbers it read."""
+def pick_followers(course: str, progress: bool = False, course_file: str = "") -> dict[str, Any]:
+    """The rule's three FollowerSpecs for `course` (or the course in `course_file`, then named by it)
+    as dicts, and the ladders' numbers it read."""
     ladders = {}
     for speed in SPEED_LADDER:
         runs = {}
         for lookahead in tqdm(LOOKAHEAD_LADDER, desc=f"follower rule ({course}, {speed} m/s)",
                               disable=not progress, leave=False):
-            runs[lookahead] = run_alone(FollowerSpec("candidate", "pure_pursuit", speed, lookahead), course)
+            runs[lookahead] = run_alone(FollowerSpec("candidate", "pure_pursuit", speed, lookahead), course,
+                                        course_file=course_file)
         ladders[str(speed)] = {str(lookahead): run.as_dict() for lookahead, run in runs.items()}
         staying = {lookahead: run for lookahead, run in runs.items() if run.departures == 0}
         if not staying:

@@ -1,0 +1,1 @@
+"""Contextual mixtures softmax(Theta f(s)) against the best stationary mixture."""

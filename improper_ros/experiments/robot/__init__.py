@@ -1,0 +1,1 @@
+"""Studies of the diff-drive robot: the follower rule, fixed and learned mixtures on its twin."""

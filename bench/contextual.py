@@ -5,7 +5,7 @@
 Two queues {serve:0, serve:1} at (0.4, 0.4) from pi(serve0) = 0.8 (target: tail backlog <= 2.0) and
 at (0.4, 0.3) from 0.2 (target: <= 1.3x LQF's), the path graph's five controllers at 0.495 (mean
 delay against MER's) and the chain MDP (V(s_1) against the (0.5, 0.5) mixture); what each measures
-is in improper_ros/experiments/paper/contextual.py. BENCHMARKS.md renders the JSON (`make bench`).
+is in improper_ros/experiments/contextual/bench.py. BENCHMARKS.md renders the JSON (`make bench`).
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from tqdm import tqdm
 # run as a plain script from a checkout: make the package importable without installing it
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from improper_ros.experiments.paper import contextual  # noqa: E402
+from improper_ros.experiments.contextual import bench as contextual  # noqa: E402
 
 # pi(MER) = 0.975 in every state, the rest on the others: the contextual learner starts next to the best
 # stationary mixture (from uniform it built queues to the buffer on 1 of 2 seeds in 300,000 slots)

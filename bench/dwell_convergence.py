@@ -61,6 +61,7 @@ def main() -> int:
                 "in_band_after_entry": summarise(after_entry), "switches_per_tick": summarise(switch_rate),
             }
     results["settings"] = {"seeds": args.seeds, "ticks": args.ticks}
+    results["command"] = " ".join(["bench/dwell_convergence.py", *sys.argv[1:]])
     for name, r in results.items():
         if name == "settings":
             continue

@@ -1,6 +1,8 @@
 """The paper pipeline's trials on 1 and on 2 local worker processes, side by side: wall time and the
-speed-up, with the two summaries compared (they must be identical but for timings); and one case at the
-full size, with the full run's total extrapolated from it.
+speed-up, with the two summaries compared (they must be identical but for timings), and the work's load
+balance as the 1-worker run measured it (its task-seconds, the longest task, the longest chain of tasks
+that must run one after another); and one case at the full size, with the full run's total extrapolated
+from it.
 
     python bench/parallel_trials.py --json build/parallel_trials.json            # quick size, as make bench
     python bench/parallel_trials.py --size tiny --full-case none --json /tmp/t.json   # seconds, a smoke run
@@ -23,7 +25,7 @@ from typing import Any
 from improper_ros.experiments.paper.pipeline import run_paper, without_timings
 from improper_ros.experiments.trials.engine import default_workers
 
-TARGET_SPEEDUP = 1.7
+TARGET_SPEEDUP = 1.8
 
 
 def timed_run(size: str, workers: int, cases: list[str] | None, tables: bool = True) -> tuple[float, dict[str, Any]]:
@@ -31,6 +33,15 @@ def timed_run(size: str, workers: int, cases: list[str] | None, tables: bool = T
         began = time.perf_counter()
         summary = run_paper(Path(out), size, cases, tables=tables, workers=workers, cache=False)
         return time.perf_counter() - began, summary
+
+
+def load_balance(engine: dict[str, Any], workers: int) -> dict[str, Any]:
+    """How far `workers` can spread this work: no run is shorter than its critical path or than its
+    task-seconds shared evenly, so task-seconds over the larger of the two bounds the speed-up."""
+    total, critical = engine["task_seconds"], engine["critical_path_seconds"]
+    bound = max(critical, total / workers)
+    return {"task_seconds": total, "longest_task": engine["longest_task"], "critical_path_seconds": critical,
+            "workers": workers, "shortest_wall_seconds": bound, "best_speedup": total / bound}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -53,6 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         "tasks": one["engine"]["tasks"], "task_seconds": {"1": one["engine"]["task_seconds"],
                                                            "2": two["engine"]["task_seconds"]},
         "case_task_seconds": {name: case["seconds"] for name, case in one["cases"].items()},
+        "load_balance": load_balance(one["engine"], workers=2),
     }
     if args.full_case != "none":
         full_seconds, full = timed_run("full", 2, [args.full_case], tables=False)

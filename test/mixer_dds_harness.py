@@ -10,16 +10,14 @@ lock topics, and records what the mixer forwards.
 from __future__ import annotations
 
 import os
-import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-import rclpy
+from dds_observer import ObserverNode, mixer_statuses
 from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
@@ -57,14 +55,11 @@ def mixer(domain: int, logs: Path, parameters: dict[str, str], log_name: str = "
     return NodeProcess("mixer_node", args, domain, logs / log_name, "mixer")
 
 
-class Harness:
+class Harness(ObserverNode):
     """Environment + observer node in the test process, spun on a background thread."""
 
     def __init__(self, domain: int, locks: Sequence[str] = ()) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("mixer_test_harness", context=self.context)
-        self.lock = threading.Lock()
+        super().__init__("mixer_test_harness", domain)
         self.commands: list[tuple[float, int]] = []  # (monotonic receipt time, value)
         self.probabilities: list[tuple[float, list[float], str]] = []
         self.learning: list[tuple[float, dict[str, float]]] = []
@@ -85,10 +80,7 @@ class Harness:
         self.get_client = self.node.create_client(GetParameters, "/mixer/get_parameters")
         self.save_client = self.node.create_client(Trigger, "/mixer/save")
         self.node.create_timer(1.0 / STATE_HZ, self._tick)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
+        self.spin()
 
     # --- environment ---------------------------------------------------------
     def _tick(self) -> None:
@@ -118,12 +110,11 @@ class Harness:
             self.learning.append((time.monotonic(), dict(zip(labels, msg.data, strict=True))))
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "improper_ros: mixer":
-                with self.lock:
-                    self.diagnostics = {kv.key: kv.value for kv in status.values}
-                    self.diagnostics_at = time.monotonic()
-                    self.diagnostics_history.append((self.diagnostics_at, self.diagnostics))
+        for status in mixer_statuses(msg):
+            with self.lock:
+                self.diagnostics = status
+                self.diagnostics_at = time.monotonic()
+                self.diagnostics_history.append((self.diagnostics_at, self.diagnostics))
 
     def values_between(self, start: float, end: float = float("inf")) -> set[int]:
         with self.lock:
@@ -188,11 +179,6 @@ class Harness:
     def save(self) -> bool:
         return self._call(self.save_client, Trigger.Request()).success
 
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-        self._thread.join(timeout=5)
 
 
 def _named(name: str, value: Any) -> Any:

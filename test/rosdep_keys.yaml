@@ -22,6 +22,8 @@ system:  # key: what it installs on ubuntu
   mcap-ros2-support: pip mcap-ros2-support
   python3-pytest: apt python3-pytest
   python3-hypothesis: apt python3-hypothesis
+  python3-sphinx: apt python3-sphinx
+  python3-myst-parser-pip: pip myst-parser
 ros_packages:  # package: repository in jazzy/distribution.yaml
   rclpy: rclpy
   ament_index_python: ament_index
@@ -72,7 +74,13 @@ imports:
   mcap_ros2: mcap-ros2-support
   pytest: python3-pytest
   hypothesis: python3-hypothesis
+  sphinx: python3-sphinx
+  docutils: python3-sphinx  # Sphinx's own dependency
+  myst_parser: python3-myst-parser-pip
 # imports with no rosdep key at that commit: pip installs them (requirements.txt, setup.py's extras),
 # and no node imports them (the research tools only: the trial engine)
 pip_only:
   distributed: dask[distributed]
+  dask: dask[distributed]  # the trial engine's dask.config
+  torch: torch  # setup.py's bench extra (CPU wheel): PPO beside the package's learners
+  stable_baselines3: stable-baselines3  # the bench extra too

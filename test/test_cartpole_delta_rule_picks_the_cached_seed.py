@@ -15,7 +15,15 @@ from improper_ros.envs.cartpole import CartpoleConfig, CartpoleEnv
 from improper_ros.experiments.paper.batched import BatchedCartpole
 from improper_ros.experiments.paper.cartpole_operating_points import FALLS_BAND, PAPER_DELTA, PAPER_STD
 from improper_ros.experiments.paper.cartpole_table import EVALUATION_SEED_BASE, design_gains, evaluate_mixture
-from improper_ros.experiments.paper.delta_rule import evaluation_starts, find_paper_delta, fixed_gain_falls
+from improper_ros.experiments.paper.delta_rule import (
+    evaluation_starts,
+    find_paper_delta,
+    fixed_gain_falls,
+    scan_task,
+    search_chunks,
+    search_from,
+)
+from improper_ros.experiments.trials.cache import normalise
 
 
 @pytest.fixture(scope="module")
@@ -61,3 +69,14 @@ def test_rule_reports_no_pick_when_no_seed_qualifies(env) -> None:
     assert search.pick is None
     assert search.rungs == [{"std": PAPER_STD, "seeds_tried": 20, "k1_in_band": 0, "pick": None}]
     assert search.as_dict()["pick"] is None
+
+
+def test_the_search_in_chunks_as_the_trial_engine_runs_it_is_the_sequential_search(env) -> None:
+    """Two rungs: std 2 (K1 in the band for a few seeds, never K2 as well) and std 5 up to its pick, seed 446."""
+    ladder, seeds = (2.0, PAPER_DELTA.scale), 450
+    sequential = find_paper_delta(env, ladder=ladder, seeds=seeds).as_dict()
+    chunks = search_chunks(ladder, seeds)
+    assert len(chunks) == 2 * 9 and chunks[9] == (PAPER_DELTA.scale, 0, 50)
+    scans = [normalise(scan_task(std, first, count)) for std, first, count in chunks]  # through JSON, as cached
+    assert search_from(scans) == sequential
+    assert sequential["pick"] == PAPER_DELTA.as_dict() and sequential["rungs"][0]["k1_in_band"] > 0

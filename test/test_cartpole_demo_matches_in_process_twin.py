@@ -7,12 +7,12 @@ test near a minute; the full 150,000-step demo is `make demo-cartpole`.
 
 from __future__ import annotations
 
-import json
 import os
 
 import numpy as np
 import pytest
 from requirements import require
+from strict_json_file import assert_nothing_lost, read_strict_json
 
 require("rclpy")
 
@@ -48,7 +48,11 @@ def test_ros_demo_ends_within_0_1_of_the_twin(tmp_path) -> None:
     for name in ("report.md", "summary.json", "cartpole.json", "pole_angle.png", "probabilities.png",
                  "episode_lengths.png", "learned_mixture.png"):
         assert (run / name).is_file(), name
-    assert json.loads((run / "cartpole.json").read_text())["max_probability_difference"] < 0.1
+    assert read_strict_json(run / "cartpole.json")["max_probability_difference"] < 0.1
+    # nothing lost: cartpole_sim ran once the recorder was ready, and the recorder drained before the stop
+    recording = read_strict_json(run / "summary.json")["recording"]
+    assert_nothing_lost(recording, ("/state", "/reward", "/done"))
+    assert recording["topics"]["/done"]["by_simulator"] == DEMO_STEPS
     assert "ROS graph vs the in-process twin" in (run / "report.md").read_text()
 
 

@@ -7,42 +7,32 @@ would shift every later one by a step.
 
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from requirements import require
 
-rclpy = require("rclpy")
+require("rclpy")
+from dds_observer import ObserverNode, started  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Float64  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
-REPO = Path(__file__).resolve().parents[1]
 KICK = 0.3
 
 
-def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
-    domain = str(os.getpid() % 20 + 160)
-    env = {**os.environ, "ROS_DOMAIN_ID": domain,
-           "PYTHONPATH": os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")]))}
+def test_resends_get_new_stamps_and_one_answer_each(ros_domain_id: int) -> None:
     commands = [
         [sys.executable, "-m", "improper_ros.nodes.cartpole_sim_node", "--ros-args",
          "-p", f"kick_period:={KICK}", "-p", "min_subscribers:=2"],
         [sys.executable, "-m", "improper_ros.nodes.lqr_controller_node", "--ros-args",
          "-p", "controller_name:=k"],
     ]
-    processes = [subprocess.Popen(c, env=env, cwd=REPO) for c in commands]
-    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("listener", context=context)
+    with started(commands) as processes, ObserverNode("listener", ros_domain_id) as listener:
+        node, executor = listener.node, listener.executor
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         repeat_pub = node.create_publisher(JointState, "state", qos)
         states: list[JointState] = []
@@ -54,8 +44,6 @@ def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
         probe.header.stamp.nanosec = 1
         node.create_subscription(JointState, "state", lambda m: m.header != probe.header and states.append(m), qos)
         node.create_subscription(Float64, "controllers/k/command", lambda m: answers.append(m.data), qos)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
-        executor.add_node(node)
         deadline = time.monotonic() + 30.0
         while not answers and time.monotonic() < deadline:
             repeat_pub.publish(probe)  # the same stamp: answered once
@@ -89,15 +77,3 @@ def test_resends_get_new_stamps_and_one_answer_each(monkeypatch) -> None:
         assert len(stamped) < len(states)
         # one answer per stamp (the newest re-send's answer may still be on its way), never two
         assert len(stamped) - 1 <= len(answers) <= len(stamped), (len(answers), len(stamped), len(states))
-        executor.shutdown()
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=context)
-        for process in processes:
-            process.terminate()
-        for process in processes:
-            try:
-                process.wait(timeout=10)
-            except subprocess.TimeoutExpired:
-                process.kill()
-                process.wait()

@@ -7,34 +7,25 @@ throws the cart past x_limit = 0.1 m or the pole past its limit within a few ste
 
 from __future__ import annotations
 
-import os
-import subprocess
 import sys
 import time
-from pathlib import Path
 
 import pytest
 from requirements import require
 
-rclpy = require("rclpy")
+require("rclpy")
+from dds_observer import ObserverNode, started  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from sensor_msgs.msg import JointState  # noqa: E402
 from std_msgs.msg import Bool, Float64  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
-REPO = Path(__file__).resolve().parents[1]
-
-
 def test_cut_is_truncated_and_fall_is_terminated(ros_domain_id: int) -> None:
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [str(REPO), os.environ.get("PYTHONPATH")])))
-    sim = subprocess.Popen(
-        [sys.executable, "-m", "improper_ros.nodes.cartpole_sim_node", "--ros-args", "-p", "max_steps:=5",
-         "-p", "x_limit:=0.1", "-p", "kick_period:=0.3"], env=env, cwd=REPO)
-    context = rclpy.Context()
-    rclpy.init(context=context)
-    try:
-        node = rclpy.create_node("driver", context=context)
+    command = [sys.executable, "-m", "improper_ros.nodes.cartpole_sim_node", "--ros-args", "-p", "max_steps:=5",
+               "-p", "x_limit:=0.1", "-p", "kick_period:=0.3"]
+    with started([command]) as (sim,), ObserverNode("driver", ros_domain_id) as driver:
+        node, executor = driver.node, driver.executor
         qos = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
         command_pub = node.create_publisher(Float64, "command", qos)
         dones: list[bool] = []
@@ -50,8 +41,6 @@ def test_cut_is_truncated_and_fall_is_terminated(ros_domain_id: int) -> None:
         node.create_subscription(JointState, "state", answer, qos)
         node.create_subscription(Bool, "done", lambda m: dones.append(m.data), qos)
         node.create_subscription(Bool, "truncated", lambda m: truncations.append(m.data), qos)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
-        executor.add_node(node)
         deadline = time.monotonic() + 30.0
         while sum(dones) < 2 and time.monotonic() < deadline:
             assert sim.poll() is None, "cartpole_sim died"
@@ -65,11 +54,3 @@ def test_cut_is_truncated_and_fall_is_terminated(ros_domain_id: int) -> None:
         assert truncations[: first + 1] == [False] * 4 + [True]  # the cut: truncated and done
         assert second - first < 5  # the push made it fall before the next cut
         assert truncations[first + 1: second + 1] == [False] * (second - first)  # a fall: done alone
-    finally:
-        rclpy.shutdown(context=context)
-        sim.terminate()
-        try:
-            sim.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            sim.kill()
-            sim.wait()

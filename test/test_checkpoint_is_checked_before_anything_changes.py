@@ -19,6 +19,7 @@ from checkpoint_cases import CONTROLLERS, FOREIGN_CASES, MISMATCH_CASES, OURS_CA
 
 from improper_ros.core.acil_variants import build_acil
 from improper_ros.core.baselines import Exp3, FixedMixture
+from improper_ros.core.blocks import Blocks, BlocksConfig
 from improper_ros.core.checkpoint import load_checkpoint
 from improper_ros.core.mixer_core import MixerCore
 from improper_ros.core.mixture import sample
@@ -102,11 +103,13 @@ LEARNERS = {
     "spge": lambda: SPGE(SPGEConfig.fast(runs=2, rollouts=2, rollout_length=5), 2),
     "exp3": lambda: Exp3(2),
     "fixed": lambda: FixedMixture([0.3, 0.7], 2),
+    "blocks with context": lambda: Blocks(BlocksConfig(turn=6, settle=1, context=[1]), 2),
 }
 # the field each learner restored last before (a bad one left the others already replaced)
 LAST_FIELDS = {"nac robust": ("addons", {"kesten": {"gain": ["x", 1.0], "last_step": [0.0, 0.0]}}),
                "ac paper": ("rows", [[[0.0, 0.0], 0, 1.0, [0.0], None, False]]),
-               "spge": ("rng", {"state": 5}), "exp3": ("high", "x"), "fixed": ("steps", 1.5)}
+               "spge": ("rng", {"state": 5}), "exp3": ("high", "x"), "fixed": ("steps", 1.5),
+               "blocks with context": ("rng", {"state": 5})}
 
 
 @pytest.mark.parametrize("name", sorted(LEARNERS))

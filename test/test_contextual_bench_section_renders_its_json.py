@@ -1,12 +1,15 @@
-"""BENCHMARKS.md's contextual section is rendered from bench/contextual.py's JSON, only when it exists,
-with the command that wrote it and every verdict computed from the numbers."""
+"""BENCHMARKS.md's contextual section is rendered from bench/contextual.py's JSON, with the command that wrote
+it and every verdict computed from the numbers; without the JSON it says so."""
 
 from __future__ import annotations
 
 import json
 from pathlib import Path
 
-from improper_ros.experiments.paper.benchmarks import write_benchmarks
+from improper_ros.experiments.benchmarks import document
+from improper_ros.experiments.benchmarks.registry import BENCHES
+
+CONTEXTUAL = next(b for b in BENCHES if b.json == "build/contextual.json")
 
 
 def _case(contextual: list[float], target: float, ratio: float | None = None) -> dict:
@@ -17,7 +20,10 @@ def _case(contextual: list[float], target: float, ratio: float | None = None) ->
 
 
 def test_the_section_says_what_was_met_and_what_was_not(tmp_path: Path) -> None:
-    path = tmp_path / "contextual.json"
+    (tmp_path / "build").mkdir()
+    missing = "\n".join(document.section(CONTEXTUAL, tmp_path))
+    assert "Not measured: `build/contextual.json` is missing; `bench/contextual.py" in missing
+    path = tmp_path / "build" / "contextual.json"
     path.write_text(json.dumps({
         "command": "bench/contextual.py --seeds 2",
         "equal_rates": _case([1.8, 2.0], 2.0), "unequal_rates": _case([3.0, 3.2], 2.08, 1.3),
@@ -29,10 +35,8 @@ def test_the_section_says_what_was_met_and_what_was_not(tmp_path: Path) -> None:
         "chain": {"seeds": 2, "steps": 1000, "policy": {"policy_features": "bias_state"}, "discount": 0.9,
                   "contextual": [0.41, 0.29], "mixture": 0.2993, "always_forward": 0.4305},
     }))
-    without = write_benchmarks(tmp_path / "A.md", None, None, tmp_path / "missing.py")
-    assert "Contextual mixtures" not in without
-    text = write_benchmarks(tmp_path / "B.md", None, None, tmp_path / "missing.py", contextual_json=path)
-    section = text[text.index("## Contextual mixtures"):]
+    section = "\n".join(document.section(CONTEXTUAL, tmp_path))
+    assert section.startswith("## Contextual mixtures")
     assert "written by `bench/contextual.py --seeds 2`" in section
     assert "| contextual NAC | 1.90 | 1.80 | 2.00 |" in section
     assert "Target tail backlog <= 2: met" in section

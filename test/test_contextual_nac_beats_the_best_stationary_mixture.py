@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from improper_ros.experiments.paper.contextual import (
+from improper_ros.experiments.contextual.bench import (
     QUEUE_POLICY,
     TWO,
     _contextual,

@@ -13,7 +13,7 @@ from __future__ import annotations
 import numpy as np
 
 from improper_ros.envs import chain_mdp
-from improper_ros.experiments.paper import contextual
+from improper_ros.experiments.contextual import bench as contextual
 from improper_ros.experiments.paper.baselines import CHAIN_DISCOUNT
 
 

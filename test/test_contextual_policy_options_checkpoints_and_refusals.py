@@ -69,7 +69,8 @@ def test_bad_scale_and_theta_init_are_refused() -> None:
 @pytest.mark.parametrize("algorithm", ["spge", "exp3", "fixed"])
 def test_stationary_learners_refuse_a_contextual_policy(algorithm: str) -> None:
     make_learner(algorithm, 2, 2, {"policy_features": "none"})  # stationary: accepted
-    with pytest.raises(ValueError, match=f"{algorithm} learns a stationary mixture only"):
+    # a contextual policy is a setting of the actor-critic learners only: refused as another algorithm's
+    with pytest.raises(ValueError, match=rf"{algorithm} does not take policy_features \(a setting of nac, ac\)"):
         make_learner(algorithm, 2, 2, {"policy_features": "bias_state"})
 
 

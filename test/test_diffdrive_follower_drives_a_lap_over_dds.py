@@ -16,7 +16,8 @@ import numpy as np
 import pytest
 from requirements import require
 
-rclpy = require("rclpy")
+require("rclpy")
+from dds_observer import ObserverNode  # noqa: E402
 from nav_msgs.msg import Odometry, Path  # noqa: E402
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Bool, Float64MultiArray  # noqa: E402
@@ -40,10 +41,9 @@ def test_one_follower_drives_the_robot_round_the_course(ros_domain_id: int, tmp_
                                            "-p", "use_sim_time:=true", "-r", "controllers/pp/command:=cmd_vel"],
                     ros_domain_id, tmp_path / "follower.log"),
     ]
-    context = rclpy.Context()
-    rclpy.init(context=context)
+    watcher = ObserverNode("lap_watcher", ros_domain_id)
+    node, executor = watcher.node, watcher.executor
     try:
-        node = rclpy.create_node("lap_watcher", context=context)
         paths: list[Path] = []
         odometry: list[Odometry] = []
         states: list[Float64MultiArray] = []
@@ -52,8 +52,6 @@ def test_one_follower_drives_the_robot_round_the_course(ros_domain_id: int, tmp_
         node.create_subscription(Odometry, "odom", odometry.append, RELIABLE)
         node.create_subscription(Float64MultiArray, "state", states.append, RELIABLE)
         node.create_subscription(Bool, "done", lambda m: dones.append(m.data), RELIABLE)
-        executor = rclpy.executors.SingleThreadedExecutor(context=context)
-        executor.add_node(node)
         course = build_course("rounded_rectangle")
         n = len(course.points)
         index, progress, seen = None, 0, 0
@@ -69,7 +67,9 @@ def test_one_follower_drives_the_robot_round_the_course(ros_domain_id: int, tmp_
                     progress += (index - previous + n // 2) % n - n // 2
             seen = len(odometry)
         assert progress >= n, f"went {progress / n:.2f} of a lap in 60 s"
-        assert paths and len(paths[0].poses) == n and paths[0].header.frame_id == "odom"
+        # a closed course's path ends on its first pose again: followers read it as a loop
+        assert paths and len(paths[0].poses) == n + 1 and paths[0].header.frame_id == "odom"
+        assert paths[0].poses[-1].pose.position == paths[0].poses[0].pose.position
         odom = odometry[-1]
         assert (odom.header.frame_id, odom.child_frame_id) == ("odom", "base_link")
         covariance = np.asarray(odom.pose.covariance).reshape(6, 6)
@@ -88,4 +88,4 @@ def test_one_follower_drives_the_robot_round_the_course(ros_domain_id: int, tmp_
         assert math.isclose(np.median([s.data[2] for s in states[len(states) // 2:]]), 1.5, rel_tol=0.05)
     finally:
         stop_all(processes)
-        rclpy.try_shutdown(context=context)
+        watcher.close()

@@ -52,7 +52,9 @@ def test_courses_close_and_the_chicane_curvatures_differ_by_4x(name: str) -> Non
 
 def test_a_received_path_is_resampled_into_the_same_course() -> None:
     course = build_course("chicane")
-    received = course_from_points(course.points[::3])
+    # diffdrive_sim's path of a closed course ends on its first pose again
+    received = course_from_points(np.vstack([course.points[::3], course.points[:1]]))
+    assert received.closed and not course_from_points(course.points[::3]).closed
     index, cte = received.project(course.points[100] + np.array([0.0, 0.2]))
     assert math.isclose(received.length, course.length, rel_tol=0.01)
     assert abs(cte - 0.2 * math.cos(course.headings[100])) < 0.01
@@ -104,7 +106,7 @@ def test_leaving_the_track_resets_to_the_start(robot: DiffDriveEnv) -> None:
 
 def test_a_pure_pursuit_lap_is_detected_and_timed() -> None:
     """Measured: pure pursuit (0.8 m, 1.5 m/s) on the rounded rectangle: first lap 29.50 sim s,
-    mean |cte| 0.005 m, max 0.025 m."""
+    mean |cte| 0.006 m, max 0.026 m (0.005 and 0.024 when the twin sampled and held per tick)."""
     env = MixedFollowersEnv([FollowerSpec("pp", "pure_pursuit", 1.5, lookahead=0.8)],
                             DiffDriveConfig(course="rounded_rectangle"))
     try:
@@ -120,7 +122,7 @@ def test_a_pure_pursuit_lap_is_detected_and_timed() -> None:
 
 def test_stanley_follows_the_course() -> None:
     """Measured: Stanley (gain 2, 1.5 m/s) over the first 10 sim s: 14.25 m along the course, mean |cte|
-    0.029 m, max 0.178 m."""
+    0.028 m, max 0.177 m."""
     env = MixedFollowersEnv([FollowerSpec("st", "stanley", 1.5, gain=2.0)], DiffDriveConfig(course="rounded_rectangle"))
     try:
         for _ in range(10 * 20):

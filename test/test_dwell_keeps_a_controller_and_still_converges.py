@@ -63,7 +63,7 @@ def test_a_sampled_controller_is_kept_hold_ticks_and_a_stale_one_is_not() -> Non
     for tick in range(400):
         core.on_command("a", "A", tick * 0.01)
         core.on_command("b", "B", tick * 0.01)
-        chosen.append(core.on_timer(np.zeros(1), tick * 0.01).command)
+        chosen.append(core.controllers[core.on_timer(np.zeros(1), tick * 0.01).controller].upper())
     runs = np.diff(np.flatnonzero(np.diff(np.array(chosen) == "A")))
     assert runs.size > 20 and runs.min() >= 4 and all(run % 4 == 0 for run in runs)
     assert core.counters.switches == np.count_nonzero(np.diff(np.array(chosen) == "A"))
@@ -72,7 +72,7 @@ def test_a_sampled_controller_is_kept_hold_ticks_and_a_stale_one_is_not() -> Non
     for tick in range(400, 460):  # the held controller falls silent mid-dwell: the other takes over at once
         core.on_command(other, other.upper(), tick * 0.01)
         last = core.on_timer(np.zeros(1), tick * 0.01)
-    assert last.command == other.upper()
+    assert core.controllers[last.controller] == other
 
 
 @pytest.mark.slow

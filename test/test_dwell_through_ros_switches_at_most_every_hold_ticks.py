@@ -1,5 +1,7 @@
 """Dwell through ROS: the queue demo (queue_sim, serve0, serve1, the mixer, the recorder as processes)
-with hold_ticks 10, counted from mixer/selected by a listener in this process.
+with hold_ticks 10, counted from mixer/selected and mixer/probabilities in the demo's bag (the
+recorder drains before any node stops, and the summary's `recording` proves the bag whole by the
+writers' sequence numbers); the mixer's /diagnostics come to a listener in this process.
 
 - The mixer switches at most once per 10 ticks; the only exception is a decision cut short because
   its controller missed its deadline (the mixer never waits on a dead controller), so every
@@ -14,14 +16,13 @@ Measured (2 loaded cores): 40,000 steps in 114 s, shortest run 10 ticks, settled
 the twin. Runs at load averages of 9-11 lost a controller answer now and then (one in about
 10,000 states; with an hour's command_timeout the loop then waited for ever): the mixer resampled
 after the deadline and the run left the twin (e.g. from tick 2,060), hence the two cases.
-command_timeout here is 1.5 s, below queue_sim's 2 s re-send. The demo's recorder lost 0.3% of
-the messages in one loaded run, so this process counts them itself.
+command_timeout here is 1.5 s, below queue_sim's 2 s re-send. A listener in this process once
+counted the ticks itself; in a CI run it lagged the mixer by 1,619 messages when the demo stopped
+the graph (the recorder had drained, this process had not), and the tail was gone with the mixer.
 """
 
 from __future__ import annotations
 
-import threading
-import time
 from pathlib import Path
 
 import numpy as np
@@ -29,12 +30,11 @@ import pytest
 from requirements import require
 
 require("rclpy")
-import rclpy  # noqa: E402
+from dds_observer import ObserverNode, mixer_statuses  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
-from std_msgs.msg import Float64MultiArray, Int32  # noqa: E402
+from strict_json_file import assert_nothing_lost, read_strict_json  # noqa: E402
 
+from improper_ros.bag.reader import read_messages  # noqa: E402
 from improper_ros.experiments.demos.queue_demo import run_queue_demo  # noqa: E402
 from improper_ros.experiments.paper.dwell_run import run_queue_with_dwell  # noqa: E402
 
@@ -42,56 +42,36 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 STEPS = 30_000
 HOLD = 10
-KEEP_ALL = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE)
 
 
-class Listener:
+class Listener(ObserverNode):
     def __init__(self, domain: int) -> None:
-        self.selected: list[int] = []
-        self.pi: list[float] = []
+        super().__init__("dwell_listener", domain)
         self.reports: list[dict[str, str]] = []
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("dwell_listener", context=self.context)
-        self.node.create_subscription(Int32, "/mixer/selected", lambda m: self.selected.append(m.data), KEEP_ALL)
-        self.node.create_subscription(Float64MultiArray, "/mixer/probabilities",
-                                      lambda m: self.pi.append(m.data[0]), KEEP_ALL)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spin()
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        self.reports += [{kv.key: kv.value for kv in s.values} for s in msg.status if s.name == "improper_ros: mixer"]
-
-    def drain(self, quiet: float = 1.0, timeout: float = 15.0) -> None:
-        """Wait until nothing new has come for `quiet` s: what DDS still holds for us is taken first."""
-        deadline, last, since = time.monotonic() + timeout, -1, time.monotonic()
-        while time.monotonic() < deadline:
-            count = len(self.selected) + len(self.pi)
-            if count != last:
-                last, since = count, time.monotonic()
-            elif time.monotonic() - since >= quiet:
-                return
-            time.sleep(0.05)
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.thread.join(timeout=5)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
+        self.reports += mixer_statuses(msg)
 
 
 def test_hold_ticks_10_through_ros(tmp_path: Path, ros_domain_id: int) -> None:
     listener = Listener(ros_domain_id)
     try:
-        run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
-                       mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
-        listener.drain()  # the graph has stopped; take what was still on its way to us
+        summary = run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=1200,
+                                 mixer_parameters={"hold_ticks": str(HOLD), "command_timeout": "1.5"})
     finally:
         listener.close()
-    selected, pi, last = listener.selected, np.asarray(listener.pi), listener.reports[-1]
+    run = Path(summary["run_dir"])
+    assert_nothing_lost(read_strict_json(run / "summary.json")["recording"], ("/state", "/reward"))
+    selected: list[int] = []
+    pi_list: list[float] = []
+    for message in read_messages(run / "bag", ["/mixer/selected", "/mixer/probabilities"]):
+        if message.topic == "/mixer/selected":
+            selected.append(int(message.message.data))
+        else:
+            pi_list.append(float(message.message.data[0]))
+    pi, last = np.asarray(pi_list), listener.reports[-1]
     assert len(selected) == len(pi) == STEPS
     runs = np.diff(np.r_[-1, np.flatnonzero(np.diff(selected) != 0)])
     cut = int(last["decisions_cut"])

@@ -8,7 +8,15 @@ way, so a few hundred streams fit in seconds. Two nodes with the same seed:
 one gets every message, its twin only the valid ones (and, for a refused
 reward, the core's on_rejected_reward: in lock-step a reward message that
 arrived takes its step's place, so the pairing cannot slip); learning and
-counters must end identical.
+counters must end identical. Every callback is wrapped by the mixer's callback
+guard (nodes/mixer_guard.py), which would count an exception instead of
+raising it, so each test also asserts the guard caught nothing.
+
+The timer-mode fuzz drives a one-hot or sparse fixed mixture with controllers
+that speak or fall silent at random, and runs every timer callback (the tick,
+diagnostics, the arbitration check) between messages: a tick whose fresh
+controllers all have probability 0 must forward nothing and raise nothing
+(it once raised "no controller is available" and ended the process).
 """
 
 from __future__ import annotations
@@ -106,6 +114,7 @@ def test_malformed_messages_never_raise_out_of_callbacks_nor_change_learning() -
                             assert learned(fed_everything) == before, f"rejected {topic} {values} changed learning"
                 assert sum(fed_everything.rejected.values()) == sum(not valid for *_, valid in stream)
                 assert learned(fed_everything) == learned(fed_valid_only)
+                assert fed_everything.guard.total == 0 and fed_valid_only.guard.total == 0
                 if fed_everything.core.learner is not None:
                     assert np.all(np.isfinite(fed_everything.core.learner.theta))
             finally:
@@ -113,6 +122,59 @@ def test_malformed_messages_never_raise_out_of_callbacks_nor_change_learning() -
                 fed_valid_only.destroy_node()
 
         run()
+
+
+TIMER_CONTROLLERS = ["a", "b", "c"]
+TIMER_ARGS = [
+    "-p", f"controllers:=[{','.join(TIMER_CONTROLLERS)}]",
+    "-p", "command_type:=std_msgs/msg/Float64",
+    "-p", "state_size:=2",
+    "-p", "tick:=timer",
+    "-p", "algorithm:=fixed",
+    "-p", "command_timeout:=0.001",  # wall clock: a controller is fresh only right after it spoke
+]  # fmt: skip
+
+
+def timer_events() -> st.SearchStrategy:
+    commands = [f"controllers/{name}/command" for name in TIMER_CONTROLLERS]
+    kinds = st.sampled_from(["state", "reward", "tick", "tick", *commands])
+    return st.lists(st.tuples(kinds, st.floats(-10.0, 10.0)), min_size=1, max_size=60)
+
+
+@pytest.mark.parametrize("probabilities", ["[0.0, 1.0, 0.0]", "[0.25, 0.0, 0.75]", "[1.0, 0.0, 0.0]"])
+def test_a_timer_mixer_whose_fixed_mixture_has_no_fresh_controller_never_raises(probabilities: str) -> None:
+    zero = [i for i, p in enumerate(yaml_floats(probabilities)) if p == 0.0]
+    with ros([*TIMER_ARGS, "-p", f"fixed_probabilities:={probabilities}"]):
+
+        @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+        @given(timer_events())
+        def run(stream: list[tuple[str, float]]) -> None:
+            node = MixerNode()
+            sent: list[int] = []
+            node.publish_command = lambda msg: sent.append(node.core.last_decision.controller)
+            try:
+                subscribed = callbacks(node)
+                for kind, value in stream:
+                    if kind == "tick":
+                        for timer in node.timers:
+                            timer.callback()
+                    elif kind == "state":
+                        subscribed["state"](JointState(position=[value, 0.0]))
+                    else:
+                        subscribed[kind](Float64(data=value))
+                assert node.guard.total == 0, node.guard.diagnostics()
+                assert not set(sent) & set(zero), "a controller of probability 0 was forwarded"
+                counters = node.core.counters
+                assert counters.stale_forwarded == 0
+                assert counters.ticks == counters.forwarded + counters.silent_ticks + counters.overridden_ticks
+            finally:
+                node.destroy_node()
+
+        run()
+
+
+def yaml_floats(text: str) -> list[float]:
+    return [float(v) for v in text.strip("[]").split(",")]
 
 
 @pytest.mark.parametrize("limits", ["[-.inf, 1.0]", "[.nan, .nan]", "[2.0, 1.0]"])

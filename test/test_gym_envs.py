@@ -12,9 +12,9 @@ from gymnasium.utils.env_checker import check_env
 import improper_ros.gym
 from improper_ros import learn_mixture, make_learner
 from improper_ros.api.controlled import PoliciesOnEnv
+from improper_ros.core.rollout import UniformStream, run_rollout
+from improper_ros.envs.controlled import CartpoleControlledEnv, ChainEnv, episode_seed
 from improper_ros.experiments.paper.cases import CASES
-from improper_ros.experiments.paper.envs import CartpoleControlledEnv, ChainEnv, episode_seed
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
 from improper_ros.experiments.paper.runner import make_learner as paper_learner
 from improper_ros.experiments.paper.runner import run_trial
 from improper_ros.gym import ImproperEnv

@@ -14,7 +14,6 @@ resumed 0.51-0.65 s after the last teleop message (timeout 0.5 s; asserted < 0.8
 
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
@@ -22,9 +21,8 @@ import pytest
 from requirements import require
 
 require("rclpy")
-import rclpy  # noqa: E402
+from dds_observer import ObserverNode, mixer_statuses  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from std_msgs.msg import Int32  # noqa: E402
 from waiting import wait_for  # noqa: E402
@@ -40,12 +38,9 @@ RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 SLACK = 0.3  # DDS both ways and a 50 Hz poll, on two loaded cores
 
 
-class Joystick:
+class Joystick(ObserverNode):
     def __init__(self, domain: int) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("joystick", context=self.context)
-        self.lock = threading.Lock()
+        super().__init__("joystick", domain)
         self.commands: list[tuple[float, int]] = []
         self.diagnostics: tuple[float, dict[str, str]] = (0.0, {})
         self.sent: list[float] = []
@@ -54,10 +49,7 @@ class Joystick:
         self.node.create_subscription(Int32, "command", self._on_command, RELIABLE)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self.node.create_timer(TELEOP_PERIOD, self._tick)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spin()
 
     def _tick(self) -> None:
         if self.publishing:
@@ -70,10 +62,9 @@ class Joystick:
             self.commands.append((time.monotonic(), msg.data))
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "improper_ros: mixer":
-                with self.lock:
-                    self.diagnostics = (time.monotonic(), {kv.key: kv.value for kv in status.values})
+        for status in mixer_statuses(msg):
+            with self.lock:
+                self.diagnostics = (time.monotonic(), status)
 
     def between(self, start: float, end: float = float("inf")) -> list[tuple[float, int]]:
         with self.lock:
@@ -88,12 +79,6 @@ class Joystick:
                 return values
             time.sleep(0.05)
         raise AssertionError("no mixer diagnostics")
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.thread.join(timeout=5)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 def test_teleop_pre_empts_learning_and_mixing_resumes_after_its_timeout(tmp_path: Path, ros_domain_id: int) -> None:

@@ -10,13 +10,11 @@ positive signal); then `b` sends 3 values, a fixed number of times. None of them
 
 from __future__ import annotations
 
-import threading
 from pathlib import Path
 
 import pytest
-import rclpy
+from dds_observer import ObserverNode, mixer_statuses
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
@@ -34,10 +32,8 @@ def test_the_first_array_size_holds_and_others_are_counted(ros_domain_id: int, t
     parameters = {"controllers": "[a,b]", "command_type": "std_msgs/msg/Float64MultiArray", "tick": "timer",
                   "rate_hz": "50.0", "algorithm": "fixed", "command_timeout": "0.5"}
     mixer = NodeProcess("mixer_node", parameter_args(parameters), ros_domain_id, tmp_path / "mixer.log", "mixer")
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=ros_domain_id)
-    node = rclpy.create_node("array_size_probe", context=context)
-    lock = threading.Lock()
+    probe = ObserverNode("array_size_probe", ros_domain_id)
+    node, lock = probe.node, probe.lock
     forwarded: list[list[float]] = []
     diagnostics: dict[str, str] = {}
 
@@ -46,10 +42,9 @@ def test_the_first_array_size_holds_and_others_are_counted(ros_domain_id: int, t
             forwarded.append(list(msg.data))
 
     def on_diagnostics(msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "improper_ros: mixer":
-                with lock:
-                    diagnostics.update({kv.key: kv.value for kv in status.values})
+        for status in mixer_statuses(msg):
+            with lock:
+                diagnostics.update(status)
 
     node.create_subscription(Float64MultiArray, "command", on_command, RELIABLE)
     node.create_subscription(DiagnosticArray, "/diagnostics", on_diagnostics, 10)
@@ -68,10 +63,7 @@ def test_the_first_array_size_holds_and_others_are_counted(ros_domain_id: int, t
             pubs[name].publish(Float64MultiArray(data=values))
 
     node.create_timer(0.02, tick)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    spinner = threading.Thread(target=executor.spin, daemon=True)
-    spinner.start()
+    probe.spin()
     try:
         wait_for(lambda: {(1.0, 2.0), (3.0, 4.0)} <= {tuple(v) for v in list(forwarded)}, 30.0,
                  "both controllers' 2-value commands forwarded")
@@ -85,8 +77,5 @@ def test_the_first_array_size_holds_and_others_are_counted(ros_domain_id: int, t
             assert "expected 2" in diagnostics.get("last_rejection", "")
         assert mixer.alive()
     finally:
-        executor.shutdown()
-        spinner.join(timeout=5)
-        node.destroy_node()
-        rclpy.try_shutdown(context=context)
+        probe.close()
         mixer.stop()

@@ -32,8 +32,8 @@ def test_per_controller_timeout_overrides_command_timeout() -> None:
     core.on_command("a", "A", 0.0)
     core.on_command("b", "B", 0.0)
     assert [core.timeout(0), core.timeout(1)] == [0.5, 2.0]
-    picks = {core.on_timer(STATE, 1.0).command for _ in range(20)}
-    assert picks == {"B"}, "a is past its 0.5 s, b within its own 2 s"
+    picks = {core.controllers[core.on_timer(STATE, 1.0).controller] for _ in range(20)}
+    assert picks == {"b"}, "a is past its 0.5 s, b within its own 2 s"
     assert core.counters.stale_ticks == {"a": 20}
     assert core.on_timer(STATE, 2.5) is None and core.counters.stale_forwarded == 0
 

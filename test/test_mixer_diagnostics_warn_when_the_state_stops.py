@@ -10,17 +10,16 @@ against the bound of state_timeout + 2 s = 3 s.
 
 from __future__ import annotations
 
-import threading
 import time
 from pathlib import Path
 
 import pytest
 from requirements import require
 
-rclpy = require("rclpy")
+require("rclpy")
 
+from dds_observer import MIXER_STATUS, ObserverNode  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all  # noqa: E402
 
@@ -28,22 +27,16 @@ pytestmark = pytest.mark.ros
 STATE_TIMEOUT = 1.0
 
 
-class DiagnosticsObserver:
+class DiagnosticsObserver(ObserverNode):
     def __init__(self, domain: int) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("diagnostics_observer", context=self.context)
-        self.lock = threading.Lock()
+        super().__init__("diagnostics_observer", domain)
         self.received: list[tuple[float, DiagnosticStatus]] = []
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spin()
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
         with self.lock:
-            self.received += [(time.monotonic(), s) for s in msg.status if s.name == "improper_ros: mixer"]
+            self.received += [(time.monotonic(), s) for s in msg.status if s.name == MIXER_STATUS]
 
     def first_since(self, since: float, condition, timeout: float) -> tuple[float, DiagnosticStatus] | None:
         deadline = time.monotonic() + timeout
@@ -55,11 +48,6 @@ class DiagnosticsObserver:
             time.sleep(0.05)
         return None
 
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
-        self.thread.join(timeout=5)
 
 
 def _values(status: DiagnosticStatus) -> dict[str, str]:

@@ -27,6 +27,9 @@ BY_HAND = "test/test_acil_updates_match_hand_computation.py"
 ADDONS = "test/test_acil_addons_by_hand.py"
 WHOLE_CYCLE = f"{ADDONS}::test_whole_cycle_scores_the_critic_phase_too"
 OUTPUT = f"{PAPER}::test_output_is_a_uniformly_drawn_iterate"
+BOTH_FLAGS = "test/test_terminated_and_truncated_step_is_a_termination.py"
+BLOCKS_BY_HAND = "test/test_blocks_updates_match_hand_computation.py"
+BLOCKS = "improper_ros/core/blocks.py"
 
 
 @dataclass(frozen=True)
@@ -55,6 +58,18 @@ MUTANTS = {
         ACIL, (("fisher + self.config.fisher_regularization * np.eye", "fisher + 1.0 * np.eye"),), (PAPER, BY_HAND)),
     "critic step without 1/H": Mutant(
         ACIL, (("direction = td @ phi / len(td)", "direction = td @ phi"),), (PAPER, BY_HAND)),
+    "a terminated-and-truncated step learned as a cut": Mutant(
+        "improper_ros/core/rollout.py", (("if truncated and not terminated:", "if truncated:"),),
+        (f"{BOTH_FLAGS}::test_acil_bootstraps_nothing_from_it",)),
+    "blocks: the difference's sign flipped": Mutant(
+        BLOCKS, (("d = (means[0] - means[1])", "d = (means[1] - means[0])"),), (BLOCKS_BY_HAND,)),
+    "blocks: the step not normalised": Mutant(
+        BLOCKS, (("eta * d / np.sqrt(s.mean_square)", "eta * d"),), (BLOCKS_BY_HAND,)),
+    "blocks: the settling ticks scored": Mutant(
+        BLOCKS, (("if s.turn_length >= c.settle:", "if True:"),), (BLOCKS_BY_HAND,)),
+    "blocks: the answer is the last iterate": Mutant(
+        BLOCKS, (("s.average = ((1.0 - c.average_weight) * np.asarray(s.average) + c.average_weight * theta).tolist()",
+                  "s.average = theta.tolist()"),), (BLOCKS_BY_HAND,)),
     "output iterate always the last": Mutant(
         ACIL, (("if self._output_rng.random() * self.actor_updates < 1.0:", "if True:"),), (OUTPUT,)),
 }

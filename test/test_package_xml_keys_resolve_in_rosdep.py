@@ -59,7 +59,8 @@ def test_every_imported_module_has_a_declared_key() -> None:
     runtime = set().union(*(declared.get(tag, set()) for tag in RUN_TAGS))
     everything = set().union(*declared.values())
     package_files = [*(REPO / "improper_ros").rglob("*.py"), *(REPO / "launch").glob("*.py"), REPO / "setup.py"]
-    test_files = [*(REPO / "test").glob("*.py"), *(REPO / "bench").glob("*.py")]
+    # the docs' conf.py and figure script too: what rosdoc2 needs must be a key package.xml declares
+    test_files = [*(REPO / "test").glob("*.py"), *(REPO / "bench").glob("*.py"), *(REPO / "doc").rglob("*.py")]
     local = {"improper_ros", *(p.stem for p in test_files)}
     for modules, allowed, what in (
         (_third_party_imports(package_files, local), runtime, "exec_depend/buildtool_depend"),

@@ -13,7 +13,7 @@ import pytest
 from improper_ros import ACILConfig, SPGEConfig, evaluate_mixture, learn_mixture, make_learner
 from improper_ros.core.acil import ACIL
 from improper_ros.core.spge import SPGE
-from improper_ros.experiments.paper.envs import ChainEnv
+from improper_ros.envs.controlled import ChainEnv
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -47,7 +47,7 @@ def test_the_api_imports_and_learns_with_ros_pybullet_rosbags_and_gymnasium_bloc
         import sys
         import improper_ros
         from improper_ros import ACILConfig, SPGEConfig, evaluate_mixture, learn_mixture, make_learner
-        from improper_ros.experiments.paper.envs import ChainEnv
+        from improper_ros.envs.controlled import ChainEnv
         result = learn_mixture(ChainEnv(0), None, make_learner("spge", 2, 10), steps=300, seed=0)
         assert result.probabilities.shape[1] == 2
         print(sorted(name for name in sys.modules if name.split(".")[0] in ("rclpy", "pybullet", "rosbags")))

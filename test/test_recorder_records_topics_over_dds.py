@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 
+from improper_ros.bag.accounting import read_accounting
 from improper_ros.bag.errors import BagError
 from improper_ros.bag.reader import read_messages, read_raw
 
@@ -138,6 +139,13 @@ def test_recorder_processes_and_in_process_record(tmp_path: Path, ros_env: dict)
     stamps = [m.timestamp_ns for m in messages]
     assert stamps == sorted(stamps)
     assert (tmp_path / "closed" / "metadata.yaml").read_text().count("reliability: reliable") == 2
+    # its accounting (metadata.yaml's custom_data): the publisher ran before the recorder matched, so
+    # what it sent before the first recorded message (counter 0 .. first - 1) is missing by the writer's
+    # sequence numbers (which start at 1, the counter at 0), and nothing else is
+    counter = [m.message.data for m in messages if m.topic == "/counter"]
+    assert counter[0] > 0
+    assert read_accounting(tmp_path / "closed")["/counter"] == {
+        "recorded": len(counter), "published": counter[-1] + 1, "writers": 1, "numbered": True, "missing": counter[0]}
 
     # a burst of SIGINTs: the same complete bag (read_messages raises on a missing footer)
     assert (tmp_path / "interrupted" / "metadata.yaml").exists()

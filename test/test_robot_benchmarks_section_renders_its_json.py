@@ -1,32 +1,54 @@
-"""The robot section of BENCHMARKS.md renders bench/robot_mixture.py's JSON: every number from the file,
-and the verdict on the issue's targets computed from it, not typed in."""
+"""The robot section of BENCHMARKS.md renders bench/robot_mixture.py's JSON: every number from the file, the
+learner's start beside its end, and the verdict on the issue's targets computed from it, not typed in."""
 
 from __future__ import annotations
 
-from improper_ros.experiments.paper.robot_benchmarks import ROWS, robot_lines
+from improper_ros.experiments.generality.scoring import summarise
+from improper_ros.experiments.robot.benchmarks_section import robot_lines
+from improper_ros.experiments.robot.verdicts import robot_verdicts
 
 
-def _data(learned_cte: float, learned_departures: float) -> dict:
-    row = {"mean_abs_cte": 0.05, "max_abs_cte": 0.3, "departures": 0.0, "mean_lap_time": 28.1}
-    summary = {name: dict(row) for name in ROWS}
-    summary["best_fixed"]["mean_abs_cte"] = 0.0301
-    summary["learned"].update(mean_abs_cte=learned_cte, departures=learned_departures)
-    follower = {"name": "short_lookahead", "method": "pure_pursuit", "speed": 1.5, "lookahead": 0.4}
-    return {"command": "bench/robot_mixture.py --seeds 5", "seeds": 5, "ticks": 4000, "eval_seconds": 30.0,
-            "grid_step": 0.25, "courses": {"chicane": {
-                "rule": {"followers": [follower]}, "summary": summary,
-                "learned_over_best_base": learned_cte / 0.05, "learned_over_best_fixed": learned_cte / 0.0301}}}
+def _judged(cte: float, departures: int = 0) -> dict:
+    return {"value": -cte, "mean_abs_cte": cte, "max_abs_cte": 3 * cte, "departures": departures, "lap_time": 28.0}
 
 
-def test_the_section_shows_the_files_numbers_and_its_verdict() -> None:
-    text = "\n".join(robot_lines(_data(0.031, 0.0)))
-    assert "`bench/robot_mixture.py --seeds 5`" in text and "5 seeds" in text and "4000 learning ticks" in text
-    assert "### chicane" in text and "short_lookahead (lookahead 0.4 m, 1.5 m/s)" in text
-    assert "| learned | 0.031 | 0.300 | 0.0 | 28.1 |" in text
-    assert "learned / best base 0.620" in text and "learned / best fixed 1.030" in text
-    assert "meets the issue's targets" in text
+def _course(learned: list[tuple[float, int]]) -> dict:
+    """Three followers (0.10 with departures, 0.05, 0.06), best fixed (0.25, 0.75, 0) at 0.030; the learner's
+    checkpoints (mean |cte|, departures) on both seeds."""
+    alone = [_judged(0.10, 3), _judged(0.05), _judged(0.06)]
+    fixed = [{"probabilities": p, "results": [judged] * 2}
+             for p, judged in zip(([1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]), alone, strict=True)]
+    fixed += [{"probabilities": [0.25, 0.75, 0.0], "results": [_judged(0.030)] * 2},
+              {"probabilities": [1 / 3] * 3, "results": [_judged(0.041)] * 2}]
+    runs = {"robot": [{"steps": [0, 10_000, 20_000], "results": [_judged(c, d) for c, d in learned]}] * 2}
+    summary = summarise(fixed, runs)
+    follower = {"name": "short_lookahead", "method": "pure_pursuit", "speed": 1.5, "lookahead": 0.3}
+    return {"labels": ["short_lookahead", "long_lookahead", "careful"], "rule": {"followers": [follower]},
+            "judge": {"kind": "laps", "warmup_laps": 1, "laps": 2, "warmup_cap": 90.0, "window_cap": 180.0},
+            "summary": summary, "verdicts": robot_verdicts(summary)}
+
+
+def _data(learned: list[tuple[float, int]]) -> dict:
+    return {"command": "bench/robot_mixture.py --seeds 2", "seeds": 2, "where": "this process", "seconds": 60.0,
+            "learners": [{"label": "robot", "spec": "robot=config:config/robot_demo.yaml",
+                          "settings": {"algorithm": "nac"}}],
+            "courses": {"chicane": _course(learned)}}
+
+
+def test_the_section_shows_every_policy_the_start_beside_the_end_and_the_verdict() -> None:
+    text = "\n".join(robot_lines(_data([(0.041, 0), (0.031, 0), (0.032, 0)])))
+    assert text.startswith("In process (the twin") and "2 seeds" in text and "### chicane" in text
+    assert "short_lookahead (lookahead 0.3 m, 1.5 m/s)" in text and "then 2 laps" in text
+    assert "| short_lookahead alone | 0.1000 | 0.300 | 3.0 | 28.0 |" in text
+    assert "| best follower alone (out of sample) | 0.0500 |" in text
+    assert "| best fixed, out of sample (0.25, 0.75, 0) | 0.0300 |" in text
+    assert "| `robot` start | 0.0410 |" in text and "| `robot` end (20,000 ticks) | 0.0320 |" in text
+    assert "end / best fixed 1.067 (start 1.367" in text and "end / best follower alone 0.640" in text
+    assert "from tick 10,000 on" in text and "meets the issue's targets" in text
 
 
 def test_a_miss_is_reported_as_one() -> None:
-    assert "misses the issue's targets" in "\n".join(robot_lines(_data(0.04, 0.0)))  # 0.8 of the best base
-    assert "misses the issue's targets" in "\n".join(robot_lines(_data(0.031, 1.0)))  # more departures
+    drifted = "\n".join(robot_lines(_data([(0.041, 0), (0.031, 0), (0.059, 0)])))  # learning made it worse
+    assert "end / best fixed 1.967 (start 1.367" in drifted and "never held to the end" in drifted
+    assert "misses the issue's targets" in drifted
+    assert "misses the issue's targets" in "\n".join(robot_lines(_data([(0.041, 0), (0.031, 0), (0.032, 1)])))

@@ -9,8 +9,8 @@ import yaml
 
 from improper_ros.experiments.demos.robot_demo import FOLLOWERS
 from improper_ros.experiments.demos.ros_processes import package_config
-from improper_ros.experiments.paper.follower_rule import CUT_DISTANCE
-from improper_ros.experiments.paper.robot_mixtures import evaluate_fixed
+from improper_ros.experiments.robot.follower_rule import CUT_DISTANCE
+from improper_ros.experiments.robot.mixtures import evaluate_fixed
 from improper_ros.policies.path_followers import FollowerSpec
 
 
@@ -21,9 +21,10 @@ def _specs() -> list[FollowerSpec]:
 
 
 def test_a_fixed_mixture_beats_every_follower_alone_on_the_chicane() -> None:
-    """Measured (30 sim s each, draws of seed 0): short_lookahead (0.3 m) leaves the track; long_lookahead
-    (2.1 m) 0.054 m mean |cte|, lap 27.8 s; careful 0.069 m and no lap in 30 s; the mixture (0.4, 0.6, 0)
-    0.0205 m with no departure, 0.38 of the best follower alone."""
+    """Measured (30 sim s each, draws of seed 0, the twin forwarding each follower's commands as they come):
+    short_lookahead (0.3 m) leaves the track twice; long_lookahead (2.1 m) 0.055 m mean |cte|, lap 27.8 s;
+    careful 0.070 m and no lap in 30 s; the mixture (0.4, 0.6, 0) 0.0202 m with no departure, 0.36 of the
+    best follower alone (with sample-and-hold per tick: 5 departures, 0.054, 0.069 and 0.0205 m)."""
     specs = _specs()
     alone = [evaluate_fixed(specs, "chicane", np.eye(3)[i], seed=0) for i in range(3)]
     short, long, careful = alone

@@ -43,3 +43,31 @@ def test_bad_robot_startup_values_are_one_fatal_line_and_exit_2(ros_domain_id: i
                 or any(f not in output for f in fragments)):
             failures.append(f"{module} {' '.join(args)}: exit {result.returncode}\n    {output[-600:]}")
     assert not failures, "\n".join(failures)
+
+
+def test_bad_course_files_are_one_fatal_line_and_exit_2(ros_domain_id: int, tmp_path) -> None:
+    """course_file (envs/course_file.py): malformed, self-crossing, too short, a symlink, missing."""
+    good = tmp_path / "square.csv"
+    good.write_text("0,0\n5,0\n5,5\n0,5\n0,0\n")
+    files = {
+        "malformed.yaml": ("waypoints: [[0, 0], [1", "is not YAML"),
+        "bow_tie.csv": ("0,0\n4,4\n4,0\n0,4\n0,0\n", "crosses itself"),
+        "short.csv": ("0,0\n1,0\n1,1\n0,0\n", "a course needs at least 4 m"),
+    }
+    for name, (content, _) in files.items():
+        (tmp_path / name).write_text(content)
+    (tmp_path / "link.csv").symlink_to(good)
+    problems = {**{name: problem for name, (_, problem) in files.items()}, "link.csv": "is a symlink",
+                "missing.csv": "cannot be opened"}
+    cases = [(module, ["-p", f"course_file:={tmp_path / name}"], ["course_file", str(tmp_path / name), problem])
+             for module in ("diffdrive_sim_node", "path_follower_node") for name, problem in problems.items()]
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), cases))
+    failures = []
+    for (module, args, fragments), result in zip(cases, results, strict=True):
+        output = (result.stdout + result.stderr).strip()
+        lines = output.splitlines()
+        if (result.returncode != 2 or "Traceback" in output or len(lines) != 1 or not lines[0].startswith("[FATAL] ")
+                or any(f not in output for f in fragments)):
+            failures.append(f"{module} {' '.join(args)}: exit {result.returncode}\n    {output[-600:]}")
+    assert not failures, "\n".join(failures)

@@ -16,7 +16,8 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-EXECUTABLES = ("mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay")
+EXECUTABLES = ("mixer", "queue_sim", "queue_controller", "cartpole_sim", "lqr_controller", "recorder", "replay",
+               "diffdrive_sim", "path_follower")
 
 
 def package_prefix() -> Path:

@@ -12,6 +12,7 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
@@ -30,10 +31,11 @@ def test_every_learning_config_sets_valid_reward_limits() -> None:
             low, high = mixer.get("reward_limits", [0.0])[0], mixer.get("reward_limits", [0.0, 0.0])[-1]
             assert len(mixer.get("reward_limits", [])) == 2 and np.isfinite([low, high]).all() and low < high, path
     assert set(learning) == {"cartpole_demo.yaml", "mixer.yaml", "queue_demo.yaml", "robot_demo.yaml",
-                             "twist_mux_example.yaml"}
+                             "robot_rounded_rectangle.yaml", "twist_mux_example.yaml"}
 
 
-def test_robot_demo_limits_hold_every_step_reward() -> None:
+@pytest.mark.parametrize("config", ["robot_demo.yaml", "robot_rounded_rectangle.yaml"])
+def test_robot_demo_limits_hold_every_step_reward(config: str) -> None:
     """A step's reward is -|cte| - heading_weight |heading error| - departure_penalty on a departure, and a
     departure (|cte| past departure_distance) ends the episode: with |cte| at most twice that distance in
     the step that leaves, the worst step is well inside the lower limit (within a fifth of it)."""
@@ -43,7 +45,7 @@ def test_robot_demo_limits_hold_every_step_reward() -> None:
 
     c = DiffDriveConfig()
     worst = -(2 * c.departure_distance + c.heading_weight * math.pi + c.departure_penalty)
-    low, high = _mixer_section(yaml.safe_load((CONFIG / "robot_demo.yaml").read_text()))["reward_limits"]
+    low, high = _mixer_section(yaml.safe_load((CONFIG / config).read_text()))["reward_limits"]
     assert high == 0.0 and worst > low / 5
 
 

@@ -1,8 +1,10 @@
 """The shipped robot-side configurations start the mixer (no [FATAL], the inputs and locks declared)
-and it stops cleanly: config/mixer.yaml and config/twist_mux_example.yaml (twist_mux's node name)."""
+and it stops cleanly: config/mixer.yaml and config/twist_mux_example.yaml (twist_mux's node name), and
+the README's twist_mux file, run as the README's ros2 run line says."""
 
 from __future__ import annotations
 
+import re
 import time
 from pathlib import Path
 
@@ -13,6 +15,7 @@ require("rclpy")
 from improper_ros.experiments.demos.ros_processes import NodeProcess  # noqa: E402
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
+README = Path(__file__).resolve().parents[1] / "README.md"
 
 pytestmark = pytest.mark.ros
 
@@ -29,6 +32,25 @@ def test_config_starts_and_stops(config: str, node: str, expected: list[str], tm
     log = tmp_path / "mixer.log"
     mixer = NodeProcess("mixer_node", ["-r", f"__node:={node}", "--params-file", str(CONFIG / config)],
                         ros_domain_id, log)
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline and not all(e in log.read_text() for e in expected):
+        assert mixer.alive(), log.read_text()
+        time.sleep(0.2)
+    text = log.read_text()
+    assert all(e in text for e in expected), text
+    assert "FATAL" not in text and "Traceback" not in text
+    assert mixer.stop() == 0
+
+
+def test_the_readme_yaml_starts_the_mixer_in_twist_muxs_place(ros_domain_id: int, tmp_path: Path) -> None:
+    readme = README.read_text()
+    params = tmp_path / "twist_mux_example.yaml"
+    params.write_text(re.search(r"```yaml\n(.*?)```", readme, re.S).group(1))
+    run_line = re.search(r"ros2 run improper_ros mixer --ros-args (.*?)\n(?!\s)", readme, re.S).group(1)
+    arguments = run_line.replace("\\\n", " ").replace("twist_mux_example.yaml", str(params)).split()
+    log = tmp_path / "mixer.log"
+    mixer = NodeProcess("mixer_node", arguments, ros_domain_id, log)
+    expected = ["input 'joystick'", "input 'navigation'", "mixing ['dwb', 'regulated_pure_pursuit']", "[twist_mux]"]
     deadline = time.monotonic() + 20.0
     while time.monotonic() < deadline and not all(e in log.read_text() for e in expected):
         assert mixer.alive(), log.read_text()

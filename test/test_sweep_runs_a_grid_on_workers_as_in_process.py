@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from improper_ros.experiments.trials.sweep import Sweep, SweepError, run_sweep
+from improper_ros.experiments.paper.sweep import Sweep, SweepError, run_sweep
 
 GRID = {"cases": ["nac_equal_rates"], "algorithms": ["nac"], "steps": 3000, "seeds": [0, 1],
         "settings": {"actor_step_size": [0.05, 0.2]}}

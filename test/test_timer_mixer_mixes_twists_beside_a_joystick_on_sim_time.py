@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import subprocess
 import sys
-import threading
 import time
 from pathlib import Path
 
@@ -41,10 +40,9 @@ import pytest
 from requirements import require
 
 require("rclpy")
-import rclpy  # noqa: E402
+from dds_observer import ObserverNode, mixer_statuses  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray  # noqa: E402
 from geometry_msgs.msg import TwistStamped  # noqa: E402
-from rclpy.executors import SingleThreadedExecutor  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from std_msgs.msg import Float64, Float64MultiArray  # noqa: E402
@@ -73,14 +71,11 @@ HELD = 2.0 / REWARD_HZ + 0.05
 RECEIPT = 0.1  # sim seconds the mixer may take to receive a controller's command (DDS, a loaded machine)
 
 
-class Robot:
+class Robot(ObserverNode):
     """/clock, state, controllers, reward and joystick, spun on a background thread."""
 
     def __init__(self, domain: int) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("robot", context=self.context)
-        self.lock = threading.Lock()
+        super().__init__("robot", domain)
         self.paused = False
         self.sim = SIM_START
         self._last_wall = time.monotonic()
@@ -106,10 +101,7 @@ class Robot:
             n.create_timer(1.0 / hz, lambda name=name, pub=pub, x=x: self._command(name, pub, x))
         n.create_subscription(TwistStamped, "command", self._on_command, RELIABLE)
         n.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(n)
-        self.thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self.thread.start()
+        self.spin()
 
     def _running(self) -> bool:
         return not self.paused
@@ -150,10 +142,8 @@ class Robot:
             self.commands.append((time.monotonic(), msg.twist.linear.x, stamp))
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        for status in msg.status:
-            if status.name == "improper_ros: mixer":
-                with self.lock:
-                    self.reports.append((time.monotonic(), {kv.key: kv.value for kv in status.values}))
+        with self.lock:
+            self.reports += [(time.monotonic(), status) for status in mixer_statuses(msg)]
 
     def between(self, start: float, end: float = float("inf")) -> list[tuple[float, float]]:
         with self.lock:
@@ -170,12 +160,6 @@ class Robot:
                 return next((r for t, r in self.reports if t > since), None)
 
         return wait_for(first, timeout, "mixer diagnostics")
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self.thread.join(timeout=5)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 def start_mixer(domain: int, logs: Path) -> NodeProcess:

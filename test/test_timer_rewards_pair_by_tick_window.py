@@ -8,7 +8,8 @@ rates (23 Hz and 31 Hz) and a joystick that pre-empts the mixture for 2 s every
 integer part) and its place in that window (thousandths), so a transition
 carrying any other tick's rewards shows. Over 10,000 ticks, for mean, sum and
 latest: the learner gets exactly the ticks the mixture won, each with the
-aggregate of its own window (the latest reward for an empty window), and no
+aggregate of its own window (for an empty window the latest reward, or 0 under
+sum: test_tick_window_holds_and_cuts_at_done.py has the rules alone), and no
 tick of a joystick period (measured: 9,550 of the 10,000 ticks learned, the
 other 450 the joystick's). FIFO pairing (lock-step's rule) on the same messages
 gets them wrong (measured: at 0.5x all 5,000 transitions it completes slip, by
@@ -61,7 +62,8 @@ def reward_arrivals(ratio: float, seed: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def expected_rewards(arrivals: np.ndarray, values: np.ndarray, aggregation: str) -> list[float | None]:
-    """Each tick's reward computed from the arrival times alone: its window's aggregate, else the latest."""
+    """Each tick's reward computed from the arrival times alone: its window's aggregate, else the latest
+    (no increment under sum)."""
     window = np.searchsorted(TICK_TIMES, arrivals, side="right") - 1
     rewards: list[float | None] = []
     latest = None
@@ -71,7 +73,7 @@ def expected_rewards(arrivals: np.ndarray, values: np.ndarray, aggregation: str)
             latest = mine[-1]
             rewards.append({"mean": mine.mean(), "sum": mine.sum(), "latest": mine[-1]}[aggregation])
         else:
-            rewards.append(latest)
+            rewards.append(0.0 if aggregation == "sum" and latest is not None else latest)
     return rewards
 
 
@@ -205,7 +207,8 @@ def test_fifo_pairing_would_slip_at_other_rates(ratio: float) -> None:
 
 
 def test_an_episode_end_closes_its_tick_and_its_reward_is_not_held_into_the_next() -> None:
-    """done_t is any done in the window; the next episode's first tick without a reward is not learned."""
+    """done_t is any done in the window, whose reward stops at the done (-2 and -50, not the next episode's 0
+    after it); the next episode's first tick without a reward holds that episode's 0, not this one's -50."""
     learner = RecordingLearner()
     core = MixerCore(["a", "b"], learner, command_timeout=1e9, lockstep=False, episodic=True)
     core.on_command("a", 1.0, 0.0)
@@ -217,9 +220,10 @@ def test_an_episode_end_closes_its_tick_and_its_reward_is_not_held_into_the_next
             core.on_reward(reward)
             core.on_done(done)
     core.on_timer(np.array([4.0]), 4 * TICK)
-    assert [(t, r) for t, r, _ in learner.seen] == [(0, -1.0), (1, pytest.approx(-52.0 / 3)), (3, -3.0)]
-    assert learner.dones == [False, True, False]
-    assert core.assembler.dropped == 1 and core.assembler.ticks_without_reward == 1
+    assert [(t, r) for t, r, _ in learner.seen] == [(0, -1.0), (1, -26.0), (2, 0.0), (3, -3.0)]
+    assert learner.dones == [False, True, False, False]
+    assert core.assembler.rewards_after_done == 1 and core.assembler.ticks_without_reward == 1
+    assert core.assembler.dropped == 0
 
 
 def test_aggregation_changes_live_and_unknown_names_are_refused() -> None:

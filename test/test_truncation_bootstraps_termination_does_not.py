@@ -18,8 +18,8 @@ from improper_ros.core.acil import ACIL, ACILConfig
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.episode_ends import EpisodeEndPairing
 from improper_ros.core.mixer_core import MixerCore
+from improper_ros.core.rollout import UniformStream, run_rollout
 from improper_ros.core.spge import SPGE, SPGEConfig
-from improper_ros.experiments.paper.rollout import UniformStream, run_rollout
 
 GAMMA, BETA = 0.9, 0.1
 

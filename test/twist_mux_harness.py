@@ -8,16 +8,14 @@ only the node name remapped (-r __node:=twist_mux).
 
 from __future__ import annotations
 
-import threading
 import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-import rclpy
+from dds_observer import ObserverNode
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Twist, TwistStamped
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from std_msgs.msg import Bool, String
 from waiting import wait_for
@@ -41,14 +39,11 @@ def twist_mux_process(domain: int, logs: Path, parameters: dict[str, str] | None
     return NodeProcess("mixer_node", args, domain, logs / "twist_mux.log", "twist_mux")
 
 
-class RatePublishers:
+class RatePublishers(ObserverNode):
     """The test side: rate publishers on the inputs and locks, a record of everything on `command`."""
 
     def __init__(self, domain: int, output_type: type = Twist) -> None:
-        self.context = rclpy.Context()
-        rclpy.init(context=self.context, domain_id=domain)
-        self.node = rclpy.create_node("twist_mux_test", context=self.context)
-        self.lock = threading.Lock()
+        super().__init__("twist_mux_test", domain)
         self.received: list[tuple[float, Any]] = []  # (monotonic receipt time, message)
         self.active: list[tuple[float, str]] = []
         self.status: tuple[float, dict[str, str]] = (0.0, {})  # the latest "twist_mux: Twist mux status"
@@ -61,10 +56,7 @@ class RatePublishers:
         self.node.create_subscription(String, "mixer/active", self._on_active, LATCHED)
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         self.node.create_timer(0.005, self._tick)
-        self.executor = SingleThreadedExecutor(context=self.context)
-        self.executor.add_node(self.node)
-        self._thread = threading.Thread(target=self.executor.spin, daemon=True)
-        self._thread.start()
+        self.spin()
 
     def pub(self, topic: str, message: Any, rate: float | None = None) -> None:
         """Publish now and, with a rate (Hz), again and again until stop(topic). Twists go out stamped
@@ -124,12 +116,6 @@ class RatePublishers:
             with self.lock:
                 return next((t for t, m in self.received if t >= since and m == wanted), None)
         return self.wait_for(first, timeout, f"{wanted} on command")
-
-    def close(self) -> None:
-        self.executor.shutdown()
-        self._thread.join(timeout=5)  # no callback may run on a destroyed node
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.context)
 
 
 __all__ = ["CONFIG", "RatePublishers", "TwistStamped", "twist", "twist_mux_process"]

@@ -6,7 +6,7 @@ STEPS ?= 20000
 STAMP := $(VENV)/.installed
 SOURCES := $(shell find improper_ros config launch urdf resource scripts -type f -not -name '*.pyc' 2>/dev/null) setup.py package.xml requirements.txt
 
-.PHONY: setup demo demo-cartpole demo-robot test lint bench soak paper clean
+.PHONY: setup setup-bench demo demo-cartpole demo-robot test lint docs params bench soak paper clean
 
 $(STAMP): $(SOURCES)
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -16,6 +16,12 @@ $(STAMP): $(SOURCES)
 	touch $@
 
 setup: $(STAMP)
+
+# the bench extra (PPO): torch's CPU wheel first (pip takes 2.13.0 from this machine's disk), so that
+# stable-baselines3 finds torch installed and does not pull a CUDA build
+setup-bench: setup
+	$(PY) -c "import torch" 2>/dev/null || $(PY) -m pip install --quiet torch==2.13.0
+	$(PY) -c "import stable_baselines3" 2>/dev/null || $(PY) -m pip install --quiet stable-baselines3
 
 demo: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros demo queue --steps $(STEPS)
@@ -33,22 +39,23 @@ test: setup
 lint: setup
 	$(VENV)/bin/ruff check improper_ros test bench examples
 
-bench: setup
-	mkdir -p build
-	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/latency.py --rate 500 --seconds 20 --json build/latency.json
-	$(PY) bench/acil_ablation.py --seeds 10 --json build/ablation.json
-	$(PY) bench/dwell_convergence.py --seeds 30 --ticks 50000 --json build/dwell.json
-	$(PY) bench/contextual.py --seeds 10 --steps 100000 --json build/contextual.json
-	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/demo_throughput.py --slots 10000 --rounds 2 --json build/demo_throughput.json
-	$(PY) bench/parallel_trials.py --json build/parallel_trials.json
-	$(PY) bench/robot_mixture.py --seeds 5 --ticks 4000 --json build/robot.json
-	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --out BENCHMARKS.md --paper-dir build/paper $(if $(REUSE),--reuse,)
+# the documentation (doc/, as rosdoc2 lays it out) into build/docs; any Sphinx warning fails it
+docs: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) -m sphinx -W --keep-going -q -b html doc build/docs
+	@echo "open build/docs/index.html"
 
-# 10 minutes of lock-step at half the flat-out rate measured first in the same run; `make bench`
-# afterwards puts build/soak.json into BENCHMARKS.md
+# after a node's parameters change: what --help prints and doc/reference/parameters.md, read from the nodes
+params: setup
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) ROS_DOMAIN_ID=$${ROS_DOMAIN_ID:-99} $(PY) -m improper_ros.nodes.declared_parameters --write
+
+# every bench of improper_ros/experiments/benchmarks/registry.py, then BENCHMARKS.md whole from their JSON;
+# REUSE=1 runs only the benches whose JSON is missing
+bench: setup-bench
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --run $(if $(REUSE),--missing,) --out BENCHMARKS.md
+
+# 10 minutes of lock-step at half the flat-out rate measured first in the same run, then BENCHMARKS.md again
 soak: setup
-	mkdir -p build
-	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(PY) bench/soak.py --minutes 10 --rate-fraction 0.5 --json build/soak.json
+	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros bench --run soak --out BENCHMARKS.md
 
 paper: setup
 	AMENT_PREFIX_PATH=$(abspath $(VENV)) $(VENV)/bin/improper-ros experiment paper --out build/paper --quick

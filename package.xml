@@ -40,6 +40,10 @@
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>
 
+  <!-- rosdoc2 builds doc/ (doc/conf.py) with Sphinx; the pages are Markdown, read by myst-parser -->
+  <doc_depend>python3-sphinx</doc_depend>
+  <doc_depend>python3-myst-parser-pip</doc_depend>
+
   <export>
     <build_type>ament_python</build_type>
   </export>

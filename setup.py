@@ -22,10 +22,13 @@ setup(
     name=PACKAGE,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
+    # what the nodes declare, read from them by `make params`: `<exe> --help` prints it without starting ROS
+    package_data={"improper_ros.nodes": ["declared_parameters.json"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+        (f"share/{PACKAGE}/config/courses", glob("config/courses/*")),
         (f"share/{PACKAGE}/launch", glob("launch/*.py")),
         (f"share/{PACKAGE}/urdf", glob("urdf/*.urdf")),
         (f"lib/{PACKAGE}", [f"scripts/{exe}" for exe in EXECUTABLES]),

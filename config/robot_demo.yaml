@@ -1,9 +1,11 @@
 # Robot demo: a two-wheel diff-drive robot (pybullet) on the chicane course, three imperfect
-# pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (NAC).
-# The followers are the picks of the rule in experiments/paper/follower_rule.py for the chicane
-# (bench/robot_mixture.py reruns the rule and records them in build/robot.json):
+# pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (blocks).
+# The followers are the picks of the rule in experiments/robot/follower_rule.py for the chicane
+# (test_robot_configs_hold_the_rules_followers.py reruns the rule against this file):
 # short_lookahead oscillates at speed and leaves the track, long_lookahead cuts the corners,
-# careful is long_lookahead at half the speed (test_robot_fixed_mixture_beats_each_follower.py). The keys match these node names in any namespace (/**/name). Start a follower
+# careful is long_lookahead at half the speed (test_robot_fixed_mixture_beats_each_follower.py).
+# config/robot_rounded_rectangle.yaml is the same graph on the rounded rectangle with that course's picks.
+# The keys match these node names in any namespace (/**/name). Start a follower
 # with a node-name remap, e.g.
 #   ros2 run improper_ros path_follower --ros-args -r __node:=careful --params-file config/robot_demo.yaml
 /**/diffdrive_sim:
@@ -53,9 +55,20 @@
     use_stamped: true
     tick: timer
     rate_hz: 20.0            # on sim time (use_sim_time)
-    algorithm: nac
+    # blocks (core/blocks.py): each sign of a perturbation of the mixture is held
+    # for a 15 s turn, its first 3 s (the last turn's state settling) not scored; two turns make one
+    # gradient estimate, a normalised step of 0.3 in theta follows. NAC's one-tick credit cannot see
+    # what a follower does over seconds (its update at uniform measured in the gradient check).
+    algorithm: blocks
+    blocks_unit: ticks       # the robot runs on: a departure is a costly event (its -10), not an episode's end,
+                             # so there is no done_topic: the learner sees one continuing run
+    blocks_turn: 300         # ticks: 15 s at 20 Hz
+    blocks_settle: 60        # ticks: 3 s
+    blocks_turns: 2
+    blocks_perturbation: 0.5
+    blocks_step_size: 0.3
+    blocks_context: "4"      # curvature_ahead: where on the course the robot is; its baseline is taken out
     command_timeout: 0.5     # sim seconds: a follower at 30 Hz is fresh well within it
-    done_topic: done         # a departure ends an episode
     reward_limits: [-100.0, 0.0]   # -|cte| - 0.1 |heading error| - 10 on a departure (|cte| > 1 m ends it):
                                    # a step never costs 15; an outlier is rejected, not learned
     seed: 0

@@ -7,7 +7,8 @@ every policy in it, which is what an improper learner looks for.
 
     python examples/gym_mixture.py --steps 40000 --plot probabilities.png
 
-It learns with SPGE (SPGEConfig.fast()) from pi(angle) = --start, then evaluates both policies and
+It learns with the package's default learner from pi(angle) = --start (an episodic task, so the
+`auto` rule picks blocks over whole episodes: core/time_scale.py), then evaluates both policies and
 the learned mixture on the same seeds, and prints one JSON line.
 """
 
@@ -20,7 +21,7 @@ import math
 import gymnasium
 import numpy as np
 
-from improper_ros import SPGEConfig, evaluate_mixture, learn_mixture, make_learner
+from improper_ros import evaluate_mixture, learn_mixture
 
 
 def angle(observation: np.ndarray) -> int:
@@ -44,8 +45,7 @@ def main(argv: list[str] | None = None) -> dict:
     theta = [math.log(args.start / (1.0 - args.start)), 0.0]
     env = gymnasium.make("CartPole-v1")
     policies = [angle, spin]
-    learner = make_learner(SPGEConfig.fast(theta_init=theta), num_controllers=2, state_dim=4, seed=args.seed)
-    result = learn_mixture(env, policies, learner, steps=args.steps, seed=args.seed)
+    result = learn_mixture(env, policies, {"theta_init": theta}, steps=args.steps, seed=args.seed)
     learned = result.output_probabilities
     evaluations = {name: evaluate_mixture(env, policies, probs, args.episodes, seed=args.seed + 1).mean_return
                    for name, probs in (("angle", [1.0, 0.0]), ("spin", [0.0, 1.0]), ("learned", learned))}
@@ -60,7 +60,7 @@ def main(argv: list[str] | None = None) -> dict:
 
         figure, axis = plt.subplots(figsize=(6, 3.5))
         axis.plot(result.steps, result.probabilities[:, 0], label="pi(angle)")
-        axis.set(xlabel="step", ylabel="probability", ylim=(0, 1), title="SPGE on CartPole-v1")
+        axis.set(xlabel="step", ylabel="probability", ylim=(0, 1), title="the default learner on CartPole-v1")
         axis.legend()
         figure.tight_layout()
         figure.savefig(args.plot, dpi=100)

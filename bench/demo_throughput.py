@@ -8,21 +8,14 @@ of "before".
 
 from __future__ import annotations
 
-import argparse
 import sys
 from pathlib import Path
 
 # run as a plain script from a checkout: make the package importable without installing it
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from improper_ros.experiments.benchmarks.results_file import script_main  # noqa: E402
 from improper_ros.experiments.demos.demo_throughput import add_arguments, main_from_args  # noqa: E402
 
-
-def main() -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    add_arguments(parser)
-    return main_from_args(parser.parse_args())
-
-
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(script_main(__doc__, add_arguments, main_from_args))

@@ -12,13 +12,17 @@ Runs the robot demo's graph (recorder on) from a baseline commit ("before") and 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
 # run as a plain script from a checkout: make the package importable without installing it
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from improper_ros.experiments.benchmarks.results_file import (  # noqa: E402
+    add_output_arguments,
+    printed_markdown,
+    write_results,
+)
 from improper_ros.experiments.robot.graph_profile import run_profiles  # noqa: E402
 from improper_ros.experiments.robot.graph_profile_section import profile_lines  # noqa: E402
 
@@ -34,18 +38,14 @@ def main() -> int:
                         help=f"git commit measured as 'before' (default {BASELINE}); '' measures this tree only")
     parser.add_argument("--warmup", type=float, default=5.0, help="sim seconds before the window starts")
     parser.add_argument("--domain-id", type=int, default=88, help="the first of two ROS domains")
-    parser.add_argument("--json", type=Path, default=None)
-    parser.add_argument("--markdown", type=Path, default=None, help="print the section rendered from this JSON")
+    add_output_arguments(parser)
     args = parser.parse_args()
-    if args.markdown:
-        print("\n".join(profile_lines(json.loads(args.markdown.read_text()))))
+    if printed_markdown(args, profile_lines):
         return 0
     data = run_profiles(args.sim_seconds, args.real_time_factor, args.rounds, args.baseline, args.domain_id,
                         args.warmup)
     data["command"] = " ".join(["bench/robot_graph_profile.py", *sys.argv[1:]])
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(data, indent=1))
+    write_results(args.json, data)
     print("\n".join(profile_lines(data)))
     return 0
 

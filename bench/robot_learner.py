@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from improper_ros.api.learn import make_learner  # noqa: E402
 from improper_ros.envs.diffdrive import DiffDriveConfig  # noqa: E402
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv  # noqa: E402
+from improper_ros.experiments.benchmarks.results_file import write_results  # noqa: E402
 from improper_ros.experiments.robot.learner_bench import (  # noqa: E402
     CHECKPOINTS,
     JUDGE_OFFSET,
@@ -113,9 +114,7 @@ def main() -> int:
     for course in args.courses:
         seeds = list(range(args.first_seed, args.first_seed + args.seeds))
         out["courses"][course] = bench_course(course, seeds, args.ticks, args.grid_step, args.settings)
-        if args.json:
-            args.json.parent.mkdir(parents=True, exist_ok=True)
-            args.json.write_text(json.dumps(out, indent=1))
+        write_results(args.json, out)  # after every course: a long run keeps what it has
     print("\n".join(learner_lines(out)))
     return 0
 

@@ -24,7 +24,6 @@ more. `--markdown` prints the section rendered from a JSON file this script wrot
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 import threading
@@ -40,6 +39,11 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from improper_ros.envs.courses import COURSES, course_from_points  # noqa: E402
+from improper_ros.experiments.benchmarks.results_file import (  # noqa: E402
+    add_output_arguments,
+    printed_markdown,
+    write_results,
+)
 from improper_ros.experiments.demos.ros_processes import NodeProcess, package_config, stop_all  # noqa: E402
 from improper_ros.experiments.robot.transparency_section import (  # noqa: E402
     ABSOLUTE,
@@ -240,21 +244,16 @@ def main() -> int:
     parser.add_argument("--real-time-factor", type=float, default=REAL_TIME_FACTOR)
     parser.add_argument("--domain-id", type=int, default=97)
     parser.add_argument("--logs", type=Path, default=Path("build/robot_transparency_logs"))
-    parser.add_argument("--json", type=Path, default=None)
-    parser.add_argument("--markdown", type=Path, default=None, help="print the section rendered from this JSON")
+    add_output_arguments(parser)
     args = parser.parse_args()
-    if args.markdown:
-        print("\n".join(transparency_lines(json.loads(args.markdown.read_text()))))
+    if printed_markdown(args, transparency_lines):
         return 0
     rows = measure(args.courses, args.followers, args.forwarding, args.domain_id, args.logs, args.warmup,
                    args.window, args.real_time_factor)
     data = {"command": "bench/robot_transparency.py " + " ".join(sys.argv[1:]), "warmup": args.warmup,
             "window": args.window, "real_time_factor": args.real_time_factor, "forwarding": args.forwarding,
             "rows": rows}
-    text = json.dumps(data, indent=1)
-    if args.json:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(text)
+    write_results(args.json, data)
     print("\n".join(transparency_lines(data)))
     return 0
 

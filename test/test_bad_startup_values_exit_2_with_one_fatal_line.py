@@ -13,9 +13,6 @@ from __future__ import annotations
 
 import importlib
 import inspect
-import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -23,7 +20,7 @@ from requirements import require
 
 require("rclpy")
 
-from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
+from fatal_line import bad_startup_failures  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -125,13 +122,6 @@ EXECUTABLE_MODULES = ("mixer_node", "queue_sim_node", "queue_controller_node", "
                       "lqr_controller_node", "recorder_node", "replay_node")
 
 
-def _run(module: str, args: list[str], domain: int) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *args],
-        env=ros_environment(domain), capture_output=True, text=True, timeout=60,
-    )
-
-
 def test_every_bad_startup_value_is_one_fatal_line_and_exit_2(ros_domain_id: int, tmp_path: Path) -> None:
     discount_file = tmp_path / "discount.yaml"
     discount_file.write_text("mixer:\n  ros__parameters:\n    discount: 1.0\n")
@@ -140,25 +130,7 @@ def test_every_bad_startup_value_is_one_fatal_line_and_exit_2(ros_domain_id: int
     fill = {"discount_file": str(discount_file), "existing_dir": str(existing_dir)}
     cases = [(m, [a.format(**fill) for a in args], [f.format(**fill) for f in frags]) for m, args, frags in CASES]
     assert {module for module, _, _ in cases} == set(EXECUTABLE_MODULES)
-    # the processes exit within a second or two; three at a time keeps the 2-core machine usable
-    with ThreadPoolExecutor(max_workers=3) as pool:
-        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), cases))
-    failures = []
-    for (module, args, fragments), result in zip(cases, results, strict=True):
-        output = (result.stdout + result.stderr).strip()
-        lines = output.splitlines()
-        problems = []
-        if result.returncode != 2:
-            problems.append(f"exit code {result.returncode}")
-        if "Traceback" in output:
-            problems.append("a traceback")
-        if len(lines) != 1 or not lines[0].startswith("[FATAL] "):
-            problems.append(f"{len(lines)} lines, not one [FATAL] line")
-        missing = [f for f in fragments if f not in output]
-        if missing:
-            problems.append(f"does not name {missing}")
-        if problems:
-            failures.append(f"{module} {' '.join(args)}: {', '.join(problems)}\n    {output[-600:]}")
+    failures = bad_startup_failures(cases, ros_domain_id)
     assert not failures, "\n".join(failures)
 
 

@@ -4,8 +4,6 @@ never touched (not moved aside, not rewritten)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -13,10 +11,11 @@ from requirements import require
 
 require("rclpy")
 
+from fatal_line import bad_startup_failures  # noqa: E402
+
 from improper_ros.core.baselines import FixedMixture  # noqa: E402
 from improper_ros.core.checkpoint import save_checkpoint  # noqa: E402
 from improper_ros.core.mixer_core import MixerCore  # noqa: E402
-from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -27,11 +26,6 @@ GUARDED = ["-p", "controllers:=[a, b]", "-p", "algorithm:=fixed", "-p", "switch_
 def _fixed_checkpoint(path: Path, controllers: list[str]) -> None:
     core = MixerCore(controllers, FixedMixture([1.0 / len(controllers)] * len(controllers), len(controllers)))
     save_checkpoint(path, core.checkpoint("fixed"))
-
-
-def _run(args: list[str], domain: int) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "improper_ros.nodes.mixer_node", "--ros-args", *args],
-                          env=ros_environment(domain), capture_output=True, text=True, timeout=60)
 
 
 def test_every_bad_guard_value_is_one_fatal_line_and_exit_2(ros_domain_id: int, tmp_path: Path) -> None:
@@ -60,19 +54,7 @@ def test_every_bad_guard_value_is_one_fatal_line_and_exit_2(ros_domain_id: int, 
         ([*GUARDED, "-p", f"guard_candidate:={nac}"], ["guard_candidate", "is for algorithm 'nac'"]),
     ]
     before = {path: path.read_bytes() for path in (users_file, other, nac)}
-    failures = []
-    for args, fragments in cases:
-        result = _run(args, ros_domain_id)
-        output = (result.stdout + result.stderr).strip()
-        lines = output.splitlines()
-        problems = [f"exit code {result.returncode}"] if result.returncode != 2 else []
-        if "Traceback" in output or len(lines) != 1 or not lines[0].startswith("[FATAL] "):
-            problems.append(f"{len(lines)} lines, not one [FATAL] line")
-        missing = [f for f in fragments if f not in output]
-        if missing:
-            problems.append(f"does not name {missing}")
-        if problems:
-            failures.append(f"{' '.join(args)}: {', '.join(problems)}\n    {output[-600:]}")
+    failures = bad_startup_failures([("mixer_node", args, fragments) for args, fragments in cases], ros_domain_id)
     assert not failures, "\n".join(failures)
     assert {path: path.read_bytes() for path in before} == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["nac.json", "notes.json", "other.json"]

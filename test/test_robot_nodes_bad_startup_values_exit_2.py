@@ -4,16 +4,12 @@ test_bad_startup_values_exit_2_with_one_fatal_line.py)."""
 
 from __future__ import annotations
 
-import subprocess
-import sys
-from concurrent.futures import ThreadPoolExecutor
-
 import pytest
 from requirements import require
 
 require("rclpy")
 
-from improper_ros.experiments.demos.ros_processes import ros_environment  # noqa: E402
+from fatal_line import bad_startup_failures  # noqa: E402
 
 pytestmark = pytest.mark.ros
 
@@ -27,21 +23,8 @@ CASES = [
 ]
 
 
-def _run(module: str, args: list[str], domain: int) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", f"improper_ros.nodes.{module}", "--ros-args", *args],
-                          env=ros_environment(domain), capture_output=True, text=True, timeout=60)
-
-
 def test_bad_robot_startup_values_are_one_fatal_line_and_exit_2(ros_domain_id: int) -> None:
-    with ThreadPoolExecutor(max_workers=3) as pool:
-        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), CASES))
-    failures = []
-    for (module, args, fragments), result in zip(CASES, results, strict=True):
-        output = (result.stdout + result.stderr).strip()
-        lines = output.splitlines()
-        if (result.returncode != 2 or "Traceback" in output or len(lines) != 1 or not lines[0].startswith("[FATAL] ")
-                or any(f not in output for f in fragments)):
-            failures.append(f"{module} {' '.join(args)}: exit {result.returncode}\n    {output[-600:]}")
+    failures = bad_startup_failures(CASES, ros_domain_id)
     assert not failures, "\n".join(failures)
 
 
@@ -61,13 +44,5 @@ def test_bad_course_files_are_one_fatal_line_and_exit_2(ros_domain_id: int, tmp_
                 "missing.csv": "cannot be opened"}
     cases = [(module, ["-p", f"course_file:={tmp_path / name}"], ["course_file", str(tmp_path / name), problem])
              for module in ("diffdrive_sim_node", "path_follower_node") for name, problem in problems.items()]
-    with ThreadPoolExecutor(max_workers=3) as pool:
-        results = list(pool.map(lambda case: _run(case[0], case[1], ros_domain_id), cases))
-    failures = []
-    for (module, args, fragments), result in zip(cases, results, strict=True):
-        output = (result.stdout + result.stderr).strip()
-        lines = output.splitlines()
-        if (result.returncode != 2 or "Traceback" in output or len(lines) != 1 or not lines[0].startswith("[FATAL] ")
-                or any(f not in output for f in fragments)):
-            failures.append(f"{module} {' '.join(args)}: exit {result.returncode}\n    {output[-600:]}")
+    failures = bad_startup_failures(cases, ros_domain_id)
     assert not failures, "\n".join(failures)

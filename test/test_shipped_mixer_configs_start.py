@@ -29,17 +29,8 @@ pytestmark = pytest.mark.ros
 )
 def test_config_starts_and_stops(config: str, node: str, expected: list[str], tmp_path: Path,
                                  ros_domain_id: int) -> None:
-    log = tmp_path / "mixer.log"
-    mixer = NodeProcess("mixer_node", ["-r", f"__node:={node}", "--params-file", str(CONFIG / config)],
-                        ros_domain_id, log)
-    deadline = time.monotonic() + 20.0
-    while time.monotonic() < deadline and not all(e in log.read_text() for e in expected):
-        assert mixer.alive(), log.read_text()
-        time.sleep(0.2)
-    text = log.read_text()
-    assert all(e in text for e in expected), text
-    assert "FATAL" not in text and "Traceback" not in text
-    assert mixer.stop() == 0
+    _starts_and_stops(["-r", f"__node:={node}", "--params-file", str(CONFIG / config)], expected, ros_domain_id,
+                      tmp_path / "mixer.log")
 
 
 def test_the_readme_yaml_starts_the_mixer_in_twist_muxs_place(ros_domain_id: int, tmp_path: Path) -> None:
@@ -48,9 +39,14 @@ def test_the_readme_yaml_starts_the_mixer_in_twist_muxs_place(ros_domain_id: int
     params.write_text(re.search(r"```yaml\n(.*?)```", readme, re.S).group(1))
     run_line = re.search(r"ros2 run improper_ros mixer --ros-args (.*?)\n(?!\s)", readme, re.S).group(1)
     arguments = run_line.replace("\\\n", " ").replace("twist_mux_example.yaml", str(params)).split()
-    log = tmp_path / "mixer.log"
-    mixer = NodeProcess("mixer_node", arguments, ros_domain_id, log)
     expected = ["input 'joystick'", "input 'navigation'", "mixing ['dwb', 'regulated_pure_pursuit']", "[twist_mux]"]
+    _starts_and_stops(arguments, expected, ros_domain_id, tmp_path / "mixer.log")
+
+
+def _starts_and_stops(arguments: list[str], expected: list[str], domain: int, log: Path) -> None:
+    """The mixer started with `arguments` logs every `expected` line within 20 s, no FATAL and no
+    traceback, and exits 0 when stopped."""
+    mixer = NodeProcess("mixer_node", arguments, domain, log)
     deadline = time.monotonic() + 20.0
     while time.monotonic() < deadline and not all(e in log.read_text() for e in expected):
         assert mixer.alive(), log.read_text()

@@ -168,16 +168,8 @@ class Blocks(WithoutCritic):
         """softmax of the averaged theta: the answer so far."""
         return softmax(np.asarray(self.state.average))
 
-    def observe(
-        self,
-        state: np.ndarray,
-        controller: int,
-        reward: float,
-        next_state: np.ndarray,
-        probs_used: np.ndarray | None = None,
-        done: bool = False,
-        truncated: bool = False,
-    ) -> None:
+    def observe(self, state: np.ndarray, controller: int, reward: float, next_state: np.ndarray,
+                probs_used: np.ndarray | None = None, done: bool = False, truncated: bool = False) -> None:
         s, c = self.state, self.config
         s.steps += 1
         if s.mode == "ticks" and done and c.unit == "auto":

@@ -42,7 +42,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rclpy.clock import Clock as SteadyClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -52,6 +51,7 @@ from std_srvs.srv import Trigger
 from improper_ros.envs.cartpole_urdf import URDF_FILES, find_urdf
 from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
+from improper_ros.nodes.lock_step import LockStepSimulator
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.nodes.publication_counts import RECORDED_QOS, CountedPublisher, simulator_status
@@ -77,7 +77,7 @@ def _q_diag_problem(value: list[float]) -> str | None:
     return None if len(value) == 4 and min(value) >= 0.0 else "not 4 non-negative numbers"
 
 
-class CartpoleSimNode(CheckedParameters, Node):
+class CartpoleSimNode(CheckedParameters, LockStepSimulator):
     def __init__(self) -> None:
         super().__init__("cartpole_sim")
         self._declare(
@@ -211,33 +211,8 @@ class CartpoleSimNode(CheckedParameters, Node):
         self.last_publish = time.monotonic()
 
     def _kick(self) -> None:
-        if self.finished:
-            return
-        if not self.started:
-            wanted = int(self._value("min_subscribers"))
-            listening = self.state_pub.publisher.get_subscription_count()
-            commanders = self.count_publishers(self.resolve_topic_name("command"))
-            if listening >= max(wanted, 1) and commanders > 0:
-                self.gate.open()  # starts once un-paused and matched
-            else:
-                self.get_logger().info(
-                    f"waiting for {max(wanted, 1)} state subscribers (have {listening}) and a command publisher "
-                    f"(have {commanders}); min_subscribers sets how many",
-                    throttle_duration_sec=2.0,
-                )
-            return
-        if not self.gate.open():
-            self.last_publish = time.monotonic()  # paused: nothing is due for a re-send
-            return
-        if self.state_held:
-            self.state_held = False
-            self._publish_state()
-            return
-        if time.monotonic() - self.last_publish > self.kick_period:
-            # a new stamp: to every listener this is a new state, answered once
-            self.resends += 1
-            self.get_logger().warning(f"no command for step {self.total_steps + 1}: re-sending its state")
-            self._publish_state()
+        self._watch(max(int(self._value("min_subscribers")), 1), self.kick_period,
+                    lambda: f"step {self.total_steps + 1}")
 
     def _on_command(self, msg: Float64) -> None:
         if not self.started or self.finished:
@@ -274,13 +249,6 @@ class CartpoleSimNode(CheckedParameters, Node):
         if self.gate.paused:
             self.state_held = True
             return
-        self._publish_state()
-
-    def _start(self) -> None:
-        self.started = True
-        self.started_at = time.monotonic()
-        self.get_logger().info(f"starting: {self.state_pub.publisher.get_subscription_count()} state subscribers, "
-                               f"{self.count_publishers(self.resolve_topic_name('command'))} commanders")
         self._publish_state()
 
     def _publish_final_state(self) -> None:

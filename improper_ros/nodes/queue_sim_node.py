@@ -20,7 +20,6 @@ from diagnostic_msgs.msg import DiagnosticArray
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.clock import Clock as SteadyClock
 from rclpy.clock import ClockType
-from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -29,6 +28,7 @@ from std_msgs.msg import Float64, Int32
 from improper_ros.envs.queues import NETWORKS, QueueNetwork, QueueNetworkConfig, RatePhase
 from improper_ros.nodes.checked_parameters import CheckedParameters
 from improper_ros.nodes.hot_path import enable_hot_path
+from improper_ros.nodes.lock_step import LockStepSimulator
 from improper_ros.nodes.node_main import run_node
 from improper_ros.nodes.parameter_declaration import declare
 from improper_ros.nodes.publication_counts import CountedPublisher, simulator_status
@@ -39,7 +39,7 @@ RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
 MAX_SLOTS = 10**15  # slot counts (max_steps, switch_at): far beyond any run, inside int64
 
 
-class QueueSimNode(CheckedParameters, Node):
+class QueueSimNode(CheckedParameters, LockStepSimulator):
     def __init__(self) -> None:
         super().__init__("queue_sim")
         d = self.declare_parameter
@@ -147,32 +147,8 @@ class QueueSimNode(CheckedParameters, Node):
         self.last_publish = time.monotonic()
 
     def _watchdog(self) -> None:
-        if self.finished:
-            return
-        if not self.started:
-            wanted = self.get_parameter("min_subscribers").value
-            subscribers = self.state_pub.publisher.get_subscription_count()
-            commanders = self.count_publishers("command")
-            if subscribers >= wanted and commanders >= 1:
-                self.gate.open()  # starts once un-paused and matched
-            else:
-                self.get_logger().info(
-                    f"waiting for {wanted} state subscribers (have {subscribers}) and a command publisher "
-                    f"(have {commanders})",
-                    throttle_duration_sec=2.0,
-                )
-            return
-        if not self.gate.open():
-            self.last_publish = time.monotonic()  # paused: nothing is due for a re-send
-            return
-        if self.state_held:
-            self.state_held = False
-            self._publish_state()
-            return
-        if time.monotonic() - self.last_publish > self.get_parameter("resend_period").value:
-            self.resends += 1
-            self.get_logger().warn(f"no command for slot {self.env.slot}: re-sending its state")
-            self._publish_state()
+        self._watch(self.get_parameter("min_subscribers").value, self.get_parameter("resend_period").value,
+                    lambda: f"slot {self.env.slot}")
 
     def _on_command(self, msg: Int32) -> None:
         if not self.started or self.finished:
@@ -196,13 +172,6 @@ class QueueSimNode(CheckedParameters, Node):
         if self.gate.paused:
             self.state_held = True
             return
-        self._publish_state()
-
-    def _start(self) -> None:
-        self.started = True
-        self.started_at = time.monotonic()
-        self.get_logger().info(f"starting: {self.state_pub.publisher.get_subscription_count()} state subscribers, "
-                               f"{self.count_publishers('command')} command publisher(s)")
         self._publish_state()
 
     def _publish_status(self) -> None:

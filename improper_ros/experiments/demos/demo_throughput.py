@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import json
 import os
 import re
 import subprocess
@@ -31,6 +30,7 @@ from typing import Any
 
 import yaml
 
+from improper_ros.experiments.benchmarks.results_file import write_results
 from improper_ros.experiments.demos.bench_targets import THROUGHPUT_SPEEDUP
 from improper_ros.experiments.demos.queue_demo import DEMO_TOPICS, start_queue_graph
 from improper_ros.experiments.demos.ros_processes import NodeProcess, stop_all
@@ -188,8 +188,5 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main_from_args(args: argparse.Namespace) -> int:
     results = run_throughput(args.slots, args.rounds, args.baseline, args.timeout)
     print_table(results)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(results, indent=1))
-        print(f"wrote {args.json}")
+    write_results(args.json, results, announce=True)
     return 0

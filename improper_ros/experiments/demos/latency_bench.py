@@ -33,7 +33,6 @@ the driver for the long 1 kHz run.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import os
 import tempfile
@@ -52,6 +51,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64, Int32
 
+from improper_ros.experiments.benchmarks.results_file import write_results
 from improper_ros.experiments.demos.ros_processes import NodeProcess, parameter_args, stop_all
 from improper_ros.nodes.hot_path import HotPathLoop, enable_hot_path
 
@@ -354,8 +354,5 @@ def main_from_args(args: argparse.Namespace) -> int:
     log_dir = args.logs or Path(tempfile.mkdtemp(prefix="improper_ros_latency_"))
     results = run_latency(args.rate, args.seconds, args.loop_seconds, log_dir)
     print_table(results)
-    if args.json is not None:
-        args.json.parent.mkdir(parents=True, exist_ok=True)
-        args.json.write_text(json.dumps(results, indent=1))
-        print(f"wrote {args.json}")
+    write_results(args.json, results, announce=True)
     return 0

@@ -67,6 +67,7 @@ class Harness(ObserverNode):
         self.diagnostics_at = 0.0  # monotonic receipt time of the latest /diagnostics
         self.diagnostics_history: list[tuple[float, dict[str, str]]] = []  # every mixer status, in order
         self.publish_rewards = True
+        self.reward_of: Callable[[int | None], float] | None = None  # reward from the last command; None: -6
         self.publish_states = True  # False: the environment falls silent (no state, no reward)
         self.lock_values: dict[str, bool | None] = {topic: None for topic in locks}  # None: silent
         self._state_pub = self.node.create_publisher(JointState, "state", 10)
@@ -89,7 +90,10 @@ class Harness(ObserverNode):
         state = JointState(position=[3.0, 1.0, 2.0, 0.0])
         state.header.stamp = self.node.get_clock().now().to_msg()
         if self.publish_rewards:
-            self._reward_pub.publish(Float64(data=-6.0))
+            with self.lock:
+                last = self.commands[-1][1] if self.commands else None
+            reward = -6.0 if self.reward_of is None else float(self.reward_of(last))
+            self._reward_pub.publish(Float64(data=reward))
         self._state_pub.publish(state)
         for topic, value in self.lock_values.items():
             if value is not None:

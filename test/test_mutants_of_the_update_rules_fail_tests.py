@@ -30,6 +30,8 @@ OUTPUT = f"{PAPER}::test_output_is_a_uniformly_drawn_iterate"
 BOTH_FLAGS = "test/test_terminated_and_truncated_step_is_a_termination.py"
 BLOCKS_BY_HAND = "test/test_blocks_updates_match_hand_computation.py"
 BLOCKS = "improper_ros/core/blocks.py"
+HALVING_BY_HAND = "test/test_halving_race_matches_hand_computation.py"
+HALVING = "improper_ros/core/halving.py"
 
 
 @dataclass(frozen=True)
@@ -70,6 +72,16 @@ MUTANTS = {
     "blocks: the answer is the last iterate": Mutant(
         BLOCKS, (("s.average = ((1.0 - c.average_weight) * np.asarray(s.average) + c.average_weight * theta).tolist()",
                   "s.average = theta.tolist()"),), (BLOCKS_BY_HAND,)),
+    "halving: the worst kept": Mutant(
+        HALVING, (("key=lambda a: (-scores[a], a)", "key=lambda a: (scores[a], a)"),), (HALVING_BY_HAND,)),
+    "halving: the settling ticks scored": Mutant(
+        HALVING, (("if s.block_length >= c.settle:", "if True:"),), (HALVING_BY_HAND,)),
+    "halving: rounds do not double their blocks": Mutant(
+        HALVING, (("repeats = self.config.blocks * 2 ** s.round", "repeats = self.config.blocks"),),
+        (HALVING_BY_HAND,)),
+    "halving: the baseline left out": Mutant(
+        HALVING, (("totals = totals - np.asarray(s.feature_sums", "totals = totals + 0 * np.asarray(s.feature_sums"),),
+        (HALVING_BY_HAND,)),
     "output iterate always the last": Mutant(
         ACIL, (("if self._output_rng.random() * self.actor_updates < 1.0:", "if True:"),), (OUTPUT,)),
 }

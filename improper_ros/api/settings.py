@@ -12,12 +12,13 @@ from collections.abc import Mapping
 from typing import Any
 
 from improper_ros.core.acil_variants import VARIANT_FIELDS
-from improper_ros.core.learners import BLOCKS_FIELDS, SPGE_FIELDS
+from improper_ros.core.learners import BLOCKS_FIELDS, HALVING_FIELDS, SPGE_FIELDS
 
 SETTING_NAMES: tuple[str, ...] = (
     "algorithm", "variant", "seed", "theta_init", *VARIANT_FIELDS,
     *(f"spge_{name}" for name in SPGE_FIELDS), "exp3_learning_rate", "exp3_exploration", "fixed_probabilities",
     *(f"blocks_{name}" for name in BLOCKS_FIELDS),
+    *(f"halving_{name}" for name in HALVING_FIELDS),
 )
 
 

@@ -204,7 +204,14 @@ def check_blocks_state(state: Any, num_controllers: int) -> None:
         raise _fail("learner.feature_sums", "[] or two lists of finite numbers", sums)
     for i, row in enumerate(sums):
         check_floats(row, f"learner.feature_sums[{i}]", len(sums[0]))
-    baseline = _check_object(state.get("baseline", {}), "learner.baseline", (), ("averages", "gram", "moment"))
+    _check_baseline(state.get("baseline", {}))
+    check_float(state.get("mean_square", 0.0), "learner.mean_square", low=0.0)
+    _check_fingerprint_and_rng(state)
+
+
+def _check_baseline(value: Any) -> None:
+    """A ContextBaseline.state_dict() ({} without a context)."""
+    baseline = _check_object(value, "learner.baseline", (), ("averages", "gram", "moment"))
     if baseline:
         moment = check_floats(baseline.get("moment"), "learner.baseline.moment")
         gram = baseline.get("gram")
@@ -217,11 +224,51 @@ def check_blocks_state(state: Any, num_controllers: int) -> None:
                 raise _fail("learner.baseline.averages", "a list of rows", baseline["averages"])
             for i, row in enumerate(baseline["averages"]):
                 check_floats(row, f"learner.baseline.averages[{i}]")
-    check_float(state.get("mean_square", 0.0), "learner.mean_square", low=0.0)
+
+
+def _check_fingerprint_and_rng(state: dict) -> None:
     if not isinstance(state.get("fingerprint", {}), dict):
         raise _fail("learner.fingerprint", "an object", state.get("fingerprint"))
     if state.get("rng"):
         check_rng_state(state["rng"], "learner.rng")
+
+
+def check_halving_state(state: Any, num_controllers: int) -> None:
+    """Halving.state_dict(): the grid of mixtures over M, the race's arms, scores and block in progress."""
+    fields = ("arms", "active", "schedule", "round", "block_length", "sums", "counts", "feature_sums", "baseline",
+              "winner", "steps", "rng", "fingerprint")
+    state = _check_object(state, "learner", fields[:3], fields[3:])
+    arms = state["arms"]
+    if not isinstance(arms, list) or not arms:
+        raise _fail("learner.arms", "a non-empty list of mixtures", arms)
+    for i, arm in enumerate(arms):
+        values = check_floats(arm, f"learner.arms[{i}]", num_controllers)
+        if min(values) < 0.0 or abs(sum(values) - 1.0) > 1e-9:
+            raise _fail(f"learner.arms[{i}]", f"{num_controllers} probabilities summing to 1", arm)
+    for name in ("active", "schedule"):
+        indices = state[name]
+        if not isinstance(indices, list) or (name == "active" and not indices):
+            raise _fail(f"learner.{name}", "a list of arm indices", indices)
+        for i, index in enumerate(indices):
+            check_int(index, f"learner.{name}[{i}]", 0, len(arms) - 1)
+    for counter in ("round", "block_length", "steps"):
+        check_int(state.get(counter, 0), f"learner.{counter}")
+    check_int(state.get("winner", -1), "learner.winner", -1, len(arms) - 1)
+    if state.get("winner", -1) < 0 and not state["schedule"]:
+        raise _fail("learner.schedule", "the arms still to play (the race is not decided)", state["schedule"])
+    check_floats(state.get("sums", [0.0] * len(arms)), "learner.sums", len(arms))
+    counts = state.get("counts", [0] * len(arms))
+    if not isinstance(counts, list) or len(counts) != len(arms):
+        raise _fail("learner.counts", f"a list of {len(arms)} integers", counts)
+    for i, count in enumerate(counts):
+        check_int(count, f"learner.counts[{i}]")
+    sums = state.get("feature_sums", [])
+    if not isinstance(sums, list) or len(sums) != len(arms):
+        raise _fail("learner.feature_sums", f"{len(arms)} lists of finite numbers", sums)
+    for i, row in enumerate(sums):
+        check_floats(row, f"learner.feature_sums[{i}]", len(sums[0]))
+    _check_baseline(state.get("baseline", {}))
+    _check_fingerprint_and_rng(state)
 
 
 def check_exp3_state(state: Any, num_controllers: int) -> None:
@@ -247,6 +294,7 @@ def check_fixed_state(state: Any, num_controllers: int) -> None:
 LEARNER_CHECKS: Mapping[str, Callable[[Any, int], None]] = {
     "nac": check_acil_state, "ac": check_acil_state, "spge": check_spge_state,
     "exp3": check_exp3_state, "fixed": check_fixed_state, "blocks": check_blocks_state,
+    "halving": check_halving_state,
 }
 MIXER_FIELDS = ("controllers", "algorithm", "learner", "rng", "tick", "ticks")
 

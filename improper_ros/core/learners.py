@@ -19,14 +19,16 @@ from typing import Any
 from improper_ros.core.acil_variants import VARIANT_FIELDS, build_acil
 from improper_ros.core.baselines import Exp3, FixedMixture
 from improper_ros.core.blocks import Blocks, BlocksConfig
+from improper_ros.core.halving import Halving, HalvingConfig
 from improper_ros.core.learner import Learner
 from improper_ros.core.policy_features import STATIONARY
 from improper_ros.core.time_scale import TimeScale, pick
 
-LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed", "blocks", "auto")
+LEARNER_ALGORITHMS = ("nac", "ac", "spge", "exp3", "fixed", "blocks", "halving", "auto")
 
 SPGE_FIELDS = ("learning_rate", "runs", "rollouts", "rollout_length", "discount", "perturbation", "gradient_norm")
 BLOCKS_FIELDS = tuple(f.name for f in fields(BlocksConfig) if f.name != "theta_init")  # blocks_<field> settings
+HALVING_FIELDS = tuple(f.name for f in fields(HalvingConfig) if f.name != "theta_init")  # halving_<field> settings
 
 COMMON_SETTINGS = ("algorithm", "seed")
 _ACIL_SETTINGS = ("variant", "theta_init", *VARIANT_FIELDS)
@@ -38,6 +40,7 @@ OWN_SETTINGS: dict[str, tuple[str, ...]] = {
     "exp3": ("theta_init", "exp3_learning_rate", "exp3_exploration"),
     "fixed": ("fixed_probabilities",),
     "blocks": ("theta_init", *(f"blocks_{name}" for name in BLOCKS_FIELDS)),
+    "halving": ("theta_init", *(f"halving_{name}" for name in HALVING_FIELDS)),
 }
 # auto becomes nac or blocks (core.time_scale): it takes the settings of both, the one it becomes reads its own
 OWN_SETTINGS["auto"] = tuple(dict.fromkeys((*OWN_SETTINGS["nac"], *OWN_SETTINGS["blocks"])))
@@ -122,6 +125,8 @@ def make_learner(algorithm: str, num_controllers: int, state_dim: int, settings:
         )
     if algorithm == "blocks":
         return Blocks(blocks_config(settings), num_controllers, seed=int(settings.get("seed") or 0))
+    if algorithm == "halving":
+        return Halving(halving_config(settings), num_controllers, seed=int(settings.get("seed") or 0))
     raise AssertionError(f"{algorithm} is in LEARNER_ALGORITHMS but has no builder")
 
 
@@ -134,9 +139,19 @@ def blocks_config(settings: Mapping[str, Any]) -> BlocksConfig:
     return BlocksConfig(**values, theta_init=list(theta) if theta else None)
 
 
-def context_fields(text: str) -> list[int]:
-    """State indices from "4" or "4, 1" ("" = none); ValueError naming blocks_context."""
+def halving_config(settings: Mapping[str, Any]) -> HalvingConfig:
+    """The HalvingConfig of `settings`: its halving_<field> values over the defaults (not validated here)."""
+    theta = settings.get("theta_init")
+    values = {name: settings[f"halving_{name}"] for name in HALVING_FIELDS
+              if settings.get(f"halving_{name}") is not None}
+    if isinstance(values.get("context"), str):  # the mixer's parameter: "4" or "4,1"; "" = none
+        values["context"] = context_fields(values["context"], "halving_context")
+    return HalvingConfig(**values, theta_init=list(theta) if theta else None)
+
+
+def context_fields(text: str, name: str = "blocks_context") -> list[int]:
+    """State indices from "4" or "4, 1" ("" = none); ValueError naming the parameter `name`."""
     try:
         return [int(part) for part in text.split(",") if part.strip()]
     except ValueError:
-        raise ValueError(f"blocks_context {text!r}: expected comma-separated state indices, e.g. 4") from None
+        raise ValueError(f"{name} {text!r}: expected comma-separated state indices, e.g. 4") from None

@@ -116,6 +116,9 @@ class _Frozen:
 def frozen_updates(learner: Learner, env: ControlledEnv, ticks: int, seed: int,
                    progress: Callable[[int], None] | None = None) -> FrozenUpdates:
     """Run `learner` (built at theta_0) on `env` for `ticks` steps with its theta frozen at theta_0."""
+    if not any(key in learner.stats() for key in UPDATE_COUNTERS):
+        raise ValueError(f"{type(learner).__name__} makes no update of theta to check (halving races fixed "
+                         "mixtures: judge its winner with bench/robot_learner.py)")
     theta0 = np.asarray(learner.theta, dtype=float)
     frozen = _Frozen(learner, theta0)
     run_rollout(env, frozen, UniformStream(seed + DRAWS_OFFSET), steps=ticks, record_every=max(1, ticks // 100),

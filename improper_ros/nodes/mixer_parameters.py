@@ -39,6 +39,7 @@ from improper_ros.core.tick_window import REWARD_AGGREGATIONS, check_aggregation
 from improper_ros.core.time_scale import TimeScale, pick
 from improper_ros.nodes.blocks_parameters import BLOCKS_LIVE, auto_settings, blocks_settings, declare_blocks_parameters
 from improper_ros.nodes.guard_parameters import check_guard, declare_guard_parameters
+from improper_ros.nodes.halving_parameters import declare_halving_parameters, halving_settings
 from improper_ros.nodes.learner_parameters import (
     COUNT,
     FRACTION,
@@ -81,6 +82,7 @@ def declare_mixer_parameters(node: Node) -> None:
     d("algorithm", "nac", _descriptor(f"Learner: one of {', '.join(LEARNER_ALGORITHMS)}"))
     declare_learner_parameters(node)
     declare_blocks_parameters(node)
+    declare_halving_parameters(node)
     d("exp3_learning_rate", 0.01, _descriptor("EXP3 learning rate", floating_point_range=POSITIVE))
     d(
         "exp3_exploration",
@@ -236,7 +238,8 @@ def parse_controller_timeouts(entries: Sequence[str] | None) -> dict[str, float]
 def learner_settings(values: Mapping[str, Any], num_controllers: int) -> dict[str, Any]:
     """The learner factory's settings from parameter values; list values of the wrong size mean unset."""
     names = ("theta_init", "exp3_learning_rate", "exp3_exploration", "fixed_probabilities", "seed")
-    settings = {**acil_settings(values), **blocks_settings(values), **{name: values.get(name) for name in names}}
+    settings = {**acil_settings(values), **blocks_settings(values), **halving_settings(values),
+                **{name: values.get(name) for name in names}}
     for name in ("theta_init", "fixed_probabilities"):
         value = list(settings.get(name) or [])
         settings[name] = value if len(value) == num_controllers and not unset(value) else None
@@ -263,7 +266,7 @@ def _check_learner(
     if algorithm in ("nac", "ac"):
         acil_config(algorithm, settings)  # ValueError naming the bad field
         check_cycle_rows(settings, int(merged["max_cycle_rows"]), list(changes))
-    elif algorithm in ("spge", "exp3", "blocks"):
+    elif algorithm in ("spge", "exp3", "blocks", "halving"):
         make_learner(algorithm, len(controllers), 1, own_settings(algorithm, settings))
     theta = changes.get("theta_init")
     bad_theta = theta is not None and not unset(theta)

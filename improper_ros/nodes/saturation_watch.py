@@ -13,8 +13,9 @@ from __future__ import annotations
 from improper_ros.core.mixer_core import MixerCore
 
 SATURATED = 1e-9
-# a fixed mixture is configured, not learned: a tiny pi there is the user's choice
-UNLEARNED_ALGORITHMS = ("fixed",)
+# a fixed mixture is configured, not learned: a tiny pi there is the user's choice; halving plays the grid's
+# mixtures, zeros included, and ends on one of them by design
+UNLEARNED_ALGORITHMS = ("fixed", "halving")
 
 
 class SaturationWatch:

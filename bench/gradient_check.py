@@ -5,13 +5,14 @@
 (or one process per course, `--courses chicane --no-queues --json build/gc_chicane.json` and so on, then
 `--merge build/gc_*.json --json build/gradient_check.json`).
 
-For each course (robot:<course>, the course's shipped configuration: experiments/robot/twin.py) at
-the uniform mixture, the shipped learner's mean update with theta frozen there, and NAC's (robust
+For each course (robot:<course>, the followers of the course's shipped configuration:
+experiments/robot/twin.py) at the uniform mixture, the robot's gradient learner's mean update with theta
+frozen there (twin.GRADIENT_LEARNER: blocks; the shipped learner, halving, makes no update), and NAC's (robust
 defaults) beside it, each against the finite-difference gradient of the mean reward after --warmup
 ticks, with common random numbers per seed (evaluate/gradient_check.py); both learners are compared
 with the same estimate (computed once per course). Then NAC on two queues at (0.4, 0.4) from
 pi = (0.8, 0.2), at the sizes of test/test_gradient_check_points_where_the_metric_improves.py.
-Each check carries the issue's target for it (shipped robot learner: cosine of the means >= 0.5;
+Each check carries the issue's target for it (the robot's gradient learner: cosine of the means >= 0.5;
 NAC on the queues: > 0; NAC on the robot: none, shown for the comparison).
 experiments/benchmarks/sections.py:gradient_lines renders the BENCHMARKS.md section from the JSON.
 """
@@ -31,9 +32,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from improper_ros.evaluate.gradient_check import diagnose_gradient  # noqa: E402
 from improper_ros.experiments.cli.diagnose import task_of  # noqa: E402
-from improper_ros.experiments.robot.twin import SHIPPED  # noqa: E402
+from improper_ros.experiments.robot.twin import GRADIENT_LEARNER, SHIPPED  # noqa: E402
 
-# the issue's, on the cosine of the seed means: >= 0.5 (shipped learner, robot), > 0 (NAC, queues)
+# the issue's, on the cosine of the seed means: >= 0.5 (gradient learner, robot), > 0 (NAC, queues)
 ROBOT_TARGET, QUEUES_TARGET = 0.5, 0.0
 QUEUES = {"task": "queues:0.4,0.4", "mixture": [0.8, 0.2], "ticks": 5_000, "fd_step": 0.3, "fd_ticks": 5_000,
           "warmup": 1_000}
@@ -88,10 +89,10 @@ def main() -> int:
     try:
         for course in args.courses:
             task = f"robot:{course}"
-            shipped = check(task, "shipped", None, None, seeds, sizes, {"at_least": ROBOT_TARGET})
-            save(shipped)
+            blocks = check(task, "blocks", GRADIENT_LEARNER, None, seeds, sizes, {"at_least": ROBOT_TARGET})
+            save(blocks)
             save(check(task, "nac", {"algorithm": "nac"}, None, seeds, sizes, None,
-                       finite_differences=shipped["finite_differences_per_seed"]))
+                       finite_differences=blocks["finite_differences_per_seed"]))
         if not args.no_queues:
             queue_sizes = {k: v for k, v in QUEUES.items() if k not in ("task", "mixture")}
             save(check(QUEUES["task"], "nac", {"algorithm": "nac"}, QUEUES["mixture"], seeds, queue_sizes,

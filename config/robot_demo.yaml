@@ -1,5 +1,5 @@
 # Robot demo: a two-wheel diff-drive robot (pybullet) on the chicane course, three imperfect
-# pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (blocks).
+# pure-pursuit followers and the mixer on a 20 Hz sim-time timer learning to mix them (halving).
 # The followers are the picks of the rule in experiments/robot/follower_rule.py for the chicane
 # (test_robot_configs_hold_the_rules_followers.py reruns the rule against this file):
 # short_lookahead oscillates at speed and leaves the track, long_lookahead cuts the corners,
@@ -55,19 +55,19 @@
     use_stamped: true
     tick: timer
     rate_hz: 20.0            # on sim time (use_sim_time)
-    # blocks (core/blocks.py): each sign of a perturbation of the mixture is held
-    # for a 15 s turn, its first 3 s (the last turn's state settling) not scored; two turns make one
-    # gradient estimate, a normalised step of 0.3 in theta follows. NAC's one-tick credit cannot see
-    # what a follower does over seconds (its update at uniform measured in the gradient check).
-    algorithm: blocks
-    blocks_unit: ticks       # the robot runs on: a departure is a costly event (its -10), not an episode's end,
+    # halving (core/halving.py): successive halving over the 15 mixtures of the 0.25 simplex grid on the
+    # one continuing run. Each mixture is held for a 25 s block, its first 5 s (the last block's state
+    # settling) not scored; the best third goes on, playing twice as many blocks each round (15 x 1,
+    # 5 x 2, 2 x 4 blocks: 16,500 ticks, 825 sim s), and the winner is then held. A tick's credit (NAC)
+    # cannot see what a follower does over seconds, and the blocks gradient (algorithm: blocks, the
+    # gradient check's learner) moves too little in 1,000 sim s: bench/robot_learner.py measures them.
+    algorithm: halving       # the robot runs on: a departure is a costly event (its -10), not an episode's end,
                              # so there is no done_topic: the learner sees one continuing run
-    blocks_turn: 300         # ticks: 15 s at 20 Hz
-    blocks_settle: 60        # ticks: 3 s
-    blocks_turns: 2
-    blocks_perturbation: 0.5
-    blocks_step_size: 0.3
-    blocks_context: "4"      # curvature_ahead: where on the course the robot is; its baseline is taken out
+    halving_grid_step: 0.25
+    halving_block: 500       # ticks: 25 s at 20 Hz
+    halving_settle: 100      # ticks: 5 s
+    halving_blocks: 1
+    halving_keep: 0.3333333333333333
     command_timeout: 0.5     # sim seconds: a follower at 30 Hz is fresh well within it
     reward_limits: [-100.0, 0.0]   # -|cte| - 0.1 |heading error| - 10 on a departure (|cte| > 1 m ends it):
                                    # a step never costs 15; an outlier is rejected, not learned

@@ -25,8 +25,8 @@ def test_specs_name_an_algorithm_settings_a_label_or_a_config_file() -> None:
     assert spec.label == "fast" and spec.settings == {"algorithm": "nac", "discount": 0.99, "theta_init": [0.0, 1.0]}
     shipped = parse_spec(f"config:{ROOT / 'config' / 'robot_demo.yaml'}")
     assert shipped.settings == {  # its seed is the bench's, the rest is the node's
-        "algorithm": "blocks", "blocks_unit": "ticks", "blocks_turn": 300, "blocks_settle": 60, "blocks_turns": 2,
-        "blocks_perturbation": 0.5, "blocks_step_size": 0.3, "blocks_context": "4"}
+        "algorithm": "halving", "halving_grid_step": 0.25, "halving_block": 500, "halving_settle": 100,
+        "halving_blocks": 1, "halving_keep": 1 / 3}
     assert parse_spec("auto").settings == {"algorithm": "auto"}
 
 

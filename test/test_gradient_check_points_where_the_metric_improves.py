@@ -1,16 +1,20 @@
 """The gradient check (evaluate/gradient_check.py) on the robot twin and on the queues.
 
-At the uniform mixture of each course the shipped robot learner's mean update (theta frozen there,
-put back after every update) has a cosine of at least 0.5 with the finite-difference gradient of
-the mean reward, whose runs share the seed's controller draws. On the two queues at (0.4, 0.4) from
-pi = 0.8, NAC's update points the way the finite differences do.
+At the uniform mixture of each course the mean update of the robot's gradient learner
+(GRADIENT_LEARNER of experiments/robot/twin.py: blocks, which the robot configurations shipped
+before halving; halving races fixed mixtures and makes no update to check), theta frozen there and
+put back after every update, has a cosine of at least 0.5 with the finite-difference gradient of
+the mean reward, whose runs share the seed's controller draws.
+On the two queues at (0.4, 0.4) from pi = 0.8, NAC's update points the way the
+finite differences do.
 
 Measured at this test's sizes by `bench/gradient_check.py --courses chicane --no-queues --seeds 0,1
---ticks 12000` and `--courses rounded_rectangle --seeds 0,1 --ticks 12000` (cosine of the seed means;
-per seed in brackets): the shipped learner (blocks) 0.87 (0.91, 0.86) on the chicane, 0.66 (0.90,
-0.31) on the rounded rectangle; NAC on the queues 1.00 (1.00, 1.00). NAC's robust default at uniform
-on the robot, beside it in the bench, was 0.62 (0.83, 0.46) on the chicane and 0.68 (0.84, 0.49) on
-the rounded rectangle: on today's continuing twin it no longer points the wrong way there.
+--ticks 12000` and `--courses rounded_rectangle --seeds 0,1 --ticks 12000`, when these blocks settings
+were the shipped ones (cosine of the seed means; per seed in brackets): blocks 0.87 (0.91, 0.86) on
+the chicane, 0.66 (0.90, 0.31) on the rounded rectangle; NAC on the queues 1.00 (1.00, 1.00). NAC's
+robust default at uniform on the robot, beside it in the bench, was 0.62 (0.83, 0.46) on the chicane
+and 0.68 (0.84, 0.49) on the rounded rectangle: on today's continuing twin it no longer points the
+wrong way there.
 """
 
 from __future__ import annotations
@@ -28,7 +32,7 @@ from improper_ros.evaluate.gradient_check import (
     frozen_updates,
     mean_reward_after,
 )
-from improper_ros.experiments.robot.twin import followers_of, learner_settings_of, shipped_config, twin
+from improper_ros.experiments.robot.twin import GRADIENT_LEARNER, followers_of, shipped_config, twin
 
 FD_TICKS, WARMUP, FD_STEP = 3_600, 600, 0.5  # each fixed mixture: 30 s settling, then 150 s judged
 TICKS = 12_000  # of the frozen learner: 20 of the shipped learner's estimates
@@ -36,8 +40,7 @@ SEEDS = (0, 1)
 
 
 def robot(course: str):
-    config = shipped_config(course)
-    return twin(course, followers_of(config)), learner_settings_of(config)
+    return twin(course, followers_of(shipped_config(course))), GRADIENT_LEARNER
 
 
 def mean_update(settings: dict, make_env, seed: int) -> np.ndarray:
@@ -57,7 +60,7 @@ def course(request):
     return request.param, make_env, settings, gradient
 
 
-def test_the_shipped_robot_learner_points_uphill_at_uniform(course) -> None:
+def test_the_robot_blocks_learner_points_uphill_at_uniform(course) -> None:
     name, make_env, settings, gradient = course
     update = np.mean([mean_update(settings, make_env, seed) for seed in SEEDS], axis=0)
     assert cosine(update, gradient) >= 0.5, (name, update, gradient)

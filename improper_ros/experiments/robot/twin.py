@@ -8,17 +8,25 @@ settings, on the twin of envs/diffdrive_mixing.py, so what they measure is what 
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from improper_ros.api.settings import SETTING_NAMES
 from improper_ros.core.learners import own_settings
 from improper_ros.envs.diffdrive import DiffDriveConfig
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv
 from improper_ros.experiments.demos.ros_processes import package_config
+from improper_ros.experiments.robot.follower_rule import TICK_HZ
 from improper_ros.policies.path_followers import FollowerSpec
 
 SHIPPED = {"chicane": "robot_demo.yaml", "rounded_rectangle": "robot_rounded_rectangle.yaml"}
+# the robot's gradient learner, which the configurations shipped before halving replaced it (halving races
+# fixed mixtures and has no update to check): what the gradient check measures on the robot
+GRADIENT_LEARNER = {"algorithm": "blocks", "blocks_unit": "ticks", "blocks_turn": 300, "blocks_settle": 60,
+                    "blocks_turns": 2, "blocks_perturbation": 0.5, "blocks_step_size": 0.3, "blocks_context": "4"}
 
 
 def shipped_config(course: str) -> dict[str, Any]:
@@ -62,3 +70,45 @@ def learner_settings_of(config: Mapping[str, Any]) -> dict[str, Any]:
 def twin(course: str, specs: list[FollowerSpec]) -> Callable[[int], MixedFollowersEnv]:
     """A ControlledEnv factory: the twin is deterministic, its randomness is the controller draws (the seed's)."""
     return lambda seed: MixedFollowersEnv(specs, DiffDriveConfig(course=course))
+
+
+def learned_from_checkpoint(course: str, path: Path) -> list[float]:
+    """The answer (output_probabilities) of the learner in a mixer checkpoint written with `course`'s shipped
+    configuration; ValueError when there is none or it does not fit that configuration's learner."""
+    from improper_ros.api.learn import make_learner
+    from improper_ros.core.checkpoint import load_checkpoint
+    from improper_ros.core.checkpoint_schema import check_mixer_checkpoint
+
+    config = shipped_config(course)
+    specs = followers_of(config)
+    settings = learner_settings_of(config)
+    payload = load_checkpoint(path)
+    if payload is None:
+        raise ValueError(f"{path}: no checkpoint (the mixer wrote none)")
+    check_mixer_checkpoint(payload, [spec.name for spec in specs], settings["algorithm"])
+    learner = make_learner(settings, len(specs), MixedFollowersEnv.state_dim)
+    learner.load_state_dict(payload["learner"])
+    return learner.output_probabilities().tolist()
+
+
+def twin_window(course: str, probabilities: Sequence[float], warmup: float, window: float, seed: int = 0) -> dict:
+    """A fixed mixture of `course`'s shipped followers held on the in-process twin from the start at rest: mean and
+    max |cte| and departures over [warmup, warmup + window) sim s, the stretch the ROS benches measure (their
+    clock starts when the robot starts moving, which the twin's does at its first tick)."""
+    from improper_ros.core.mixture import sample
+    from improper_ros.core.rollout import UniformStream
+    from improper_ros.envs.diffdrive import TrackStats
+
+    env = twin(course, followers_of(shipped_config(course)))(seed)
+    probs, uniforms = np.asarray(probabilities, dtype=float), UniformStream(seed)
+    try:
+        env.reset()
+        for _ in range(int(round(warmup * TICK_HZ))):
+            env.step(sample(probs, uniforms.next()))
+        env.robot.stats = TrackStats()
+        for _ in range(int(round(window * TICK_HZ))):
+            env.step(sample(probs, uniforms.next()))
+        stats = env.robot.stats
+        return {"mean_abs_cte": stats.mean_abs_cte, "max_abs_cte": stats.max_abs_cte, "departures": stats.departures}
+    finally:
+        env.close()

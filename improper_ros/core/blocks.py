@@ -53,7 +53,7 @@ import numpy as np
 
 from improper_ros.core.checkpoint_schema import check_blocks_state
 from improper_ros.core.context_baseline import ContextBaseline
-from improper_ros.core.learner import WithoutCritic
+from improper_ros.core.learner import WithoutCritic, check_fingerprint
 from improper_ros.core.mixture import softmax
 
 UNITS = ("auto", "ticks", "episodes")
@@ -248,11 +248,7 @@ class Blocks(WithoutCritic):
     def load_state_dict(self, state: dict[str, Any]) -> None:
         check_blocks_state(state, self.num_controllers)  # every field, before anything changes
         restored = BlocksState(**state)
-        mine = self.fingerprint()
-        differs = [f"{key} {restored.fingerprint.get(key)!r} (this learner: {value!r})" for key, value in mine.items()
-                   if restored.fingerprint.get(key) != value]
-        if differs:
-            raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        check_fingerprint(self.fingerprint(), restored.fingerprint)
         c = self.config
         fits = restored.turn < c.turns and restored.turn_length < (c.turn_episodes if restored.mode == "episodes"
                                                                    else c.turn)

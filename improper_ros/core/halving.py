@@ -43,7 +43,7 @@ import numpy as np
 
 from improper_ros.core.checkpoint_schema import check_halving_state
 from improper_ros.core.context_baseline import ContextBaseline
-from improper_ros.core.learner import WithoutCritic
+from improper_ros.core.learner import WithoutCritic, check_fingerprint
 from improper_ros.core.mixture import softmax
 
 LOG_FLOOR = -30.0  # log of a grid zero: softmax of it is 1e-13 of the rest
@@ -208,11 +208,7 @@ class Halving(WithoutCritic):
     def load_state_dict(self, state: dict[str, Any]) -> None:
         check_halving_state(state, self.num_controllers)  # every field, before anything changes
         restored = HalvingState(**state)
-        mine = self.fingerprint()
-        differs = [f"{key} {restored.fingerprint.get(key)!r} (this learner: {value!r})" for key, value in mine.items()
-                   if restored.fingerprint.get(key) != value]
-        if differs:
-            raise ValueError("checkpoint is for another learner: " + "; ".join(differs))
+        check_fingerprint(self.fingerprint(), restored.fingerprint)
         if restored.block_length >= self.config.block:
             raise ValueError(f"checkpoint's block ({restored.block_length} ticks into it) does not fit this "
                              f"learner's blocks of {self.config.block} ticks")

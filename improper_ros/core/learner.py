@@ -101,3 +101,11 @@ class WithoutCritic:
 
     def restart_probability(self) -> float:
         return 0.0
+
+
+def check_fingerprint(mine: dict[str, Any], saved: dict[str, Any]) -> None:
+    """ValueError naming every field of a checkpoint's fingerprint that differs from this learner's."""
+    differs = [f"{key} {saved.get(key)!r} (this learner: {value!r})" for key, value in mine.items()
+               if saved.get(key) != value]
+    if differs:
+        raise ValueError("checkpoint is for another learner: " + "; ".join(differs))

@@ -39,6 +39,12 @@ class Bench:
 
 SECTIONS = "improper_ros.experiments.benchmarks.sections"
 LATENCY_COMMAND = "bench/latency.py --rate 500 --seconds 20 --json build/latency.json"
+# experiments/robot/twin.py GRADIENT_LEARNER, the robot configurations' learner before halving
+ROBOT_BLOCKS_COMMAND = (
+    "bench/robot_learner.py --seeds 10 --grid-step 0.25 --settings '{\"algorithm\": \"blocks\", "
+    "\"blocks_unit\": \"ticks\", "
+    "\"blocks_turn\": 300, \"blocks_settle\": 60, \"blocks_turns\": 2, \"blocks_perturbation\": 0.5, "
+    "\"blocks_step_size\": 0.3, \"blocks_context\": \"4\"}' --json build/robot_learner_blocks.json")
 
 BENCHES: tuple[Bench, ...] = (
     Bench("ACIL ablation: the robust add-ons one by one, and the paper's ACIL", "build/ablation.json",
@@ -79,7 +85,11 @@ BENCHES: tuple[Bench, ...] = (
           "bench/robot_mixture.py --seeds 10 --json build/robot.json",
           "improper_ros.experiments.robot.benchmarks_section:robot_lines"),
     Bench("Robot: the shipped learner on both courses, in steady state (`bench/robot_learner.py`)",
-          "build/robot_learner.json", "bench/robot_learner.py --seeds 10 --json build/robot_learner.json",
+          "build/robot_learner.json",
+          "bench/robot_learner.py --seeds 10 --grid-step 0.25 --json build/robot_learner.json",
+          "improper_ros.experiments.robot.learner_section:learner_lines"),
+    Bench("Robot: blocks, the gradient learner halving replaced, judged the same way (`bench/robot_learner.py "
+          "--settings`)", "build/robot_learner_blocks.json", ROBOT_BLOCKS_COMMAND,
           "improper_ros.experiments.robot.learner_section:learner_lines"),
     Bench("Gradient check: the learner's update with theta frozen against finite differences "
           "(`bench/gradient_check.py`)", "build/gradient_check.json",
@@ -91,6 +101,9 @@ BENCHES: tuple[Bench, ...] = (
     Bench("Robot: is the mixer transparent? (`bench/robot_transparency.py`)", "build/robot_transparency.json",
           "bench/robot_transparency.py --json build/robot_transparency.json",
           "improper_ros.experiments.robot.transparency_section:transparency_lines"),
+    Bench("Robot: the shipped learner through ROS (`bench/robot_learning_ros.py`)", "build/robot_learning_ros.json",
+          "bench/robot_learning_ros.py --json build/robot_learning_ros.json",
+          "improper_ros.experiments.robot.learning_ros_section:learning_ros_lines"),
     # robot_mixture, generality and the PPO run share build/.trials: each reuses what the one before judged
     Bench("Generality (`bench/generality.py`)", "build/generality.json",
           "bench/generality.py --seeds 10 --learner spge --json build/generality.json",

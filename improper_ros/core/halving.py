@@ -26,6 +26,10 @@ With `context` naming state fields the controllers do not move (the robot's curv
 tick's reward is also fitted on those fields (core.context_baseline), and J_hat uses the reward less
 its baseline: a control variate that takes out what the place on the course adds, as in core.blocks.
 
+It scores rewards per tick, as a continuing run earns them; an episode's end changes nothing (a
+departure's penalty is scored like any other reward). For an episodic task, whose value is an
+episode's return, blocks over episodes (core.blocks, unit episodes) is the block learner to use.
+
 restart_probability() is 0: it learns from the one trajectory it is fed. theta (the protocol's
 softmax weights, what mixer/learning publishes) is log of the answer so far, floored at LOG_FLOOR for
 the grid's zeros; probabilities() is the mixture of the block in progress.

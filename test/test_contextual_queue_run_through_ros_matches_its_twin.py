@@ -8,6 +8,8 @@ the recorder) with policy_features bias_state, against its in-process twin on th
   so then only the ticks before the first stale one are compared.
 - The mixture is contextual: between two actor steps pi(serve0) differs from tick to tick (a stationary
   mixture changes only at actor steps), and the run's report has the pi(serve0 | q0, q1) heatmap.
+- A run in which queue_sim re-sent a state (RESENT below) is one draw ahead of its twin from there on:
+  it is run again, at most once.
 - What the mixer published is read from the demo's bag (its recorder is a process of the graph): a
   listener in this process lagged on a loaded machine, and what it had not acknowledged when the mixer
   stopped was lost (CI: 1,503 of 2,000 ticks heard).
@@ -32,12 +34,22 @@ from improper_ros.nodes.mixer_diagnostics import STATUS_NAME  # noqa: E402
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 STEPS = 2_000
+# A state no command answered within resend_period is re-sent with a new stamp (nodes/lock_step.py), and the
+# mixer draws for it again: the run is then one draw ahead of its twin. It happens at slot 0 when a cold start
+# is slow to discover (seen right after a reinstall and in one CI run); such a run is run again, once.
+RESENT = "re-sending its state"
+ATTEMPTS = 2
 POLICY = {"policy_features": "bias_state", "policy_feature_scale": 5.0}
 
 
 def test_contextual_queue_run_through_ros_is_its_twin(tmp_path: Path, ros_domain_id: int) -> None:
-    summary = run_queue_demo(STEPS, tmp_path / "runs", ros_domain_id, timeout=600,
-                             mixer_parameters={k: str(v) for k, v in POLICY.items()})
+    for attempt in range(ATTEMPTS):
+        summary = run_queue_demo(STEPS, tmp_path / f"runs{attempt}", ros_domain_id, timeout=600,
+                                 mixer_parameters={k: str(v) for k, v in POLICY.items()})
+        if RESENT not in (Path(summary["run_dir"]) / "logs" / "queue_sim.log").read_text():
+            break
+    else:
+        pytest.fail(f"queue_sim re-sent a state in each of {ATTEMPTS} runs: no run to compare with its twin")
     run = load_run(Path(summary["run_dir"]) / "bag", progress=False)
     selected, probabilities = run.selected.tolist(), run.probabilities
     assert len(selected) == len(probabilities) == STEPS

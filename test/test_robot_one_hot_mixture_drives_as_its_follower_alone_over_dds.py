@@ -15,7 +15,9 @@ reset decides the rest of the window. Runs of it alone measured 0.243 m (4 depar
 together (0.2823 and 0.2742 in one CI run, whose run through the mixer measured 0.3845 m, 1 departure), so
 the issue's 10 % cannot tell the mixer from the follower's own chaos there. For such a follower the test
 asks that the run through the mixer leaves the track too and that its mean |cte| is within DEPARTING_SPREAD
-(1.6, about the spread of the runs alone) of the range of two runs alone. Measured on a 2-core machine under a load
+of the range of two runs alone: 3.2, the spread of every run alone measured so far, from 0.122 m (6
+departures, twice in one quiet CI run, whose run through the mixer measured 0.309 m with 2) to 0.379 m.
+(It was 1.6, the spread of the first five runs alone, until that CI run.) Measured on a 2-core machine under a load
 average of about 19 (the simulator reached 0.4 to 1.1 sim s per wall s), `bench/robot_transparency.py
 --warmup 10 --window 30` (this test's window), alone against through the mixer: rounded rectangle
 short_lookahead 0.0002 / 0.0002 m (sample-and-hold per tick: 0.0995 m, 2 departures), long_lookahead
@@ -38,7 +40,7 @@ require("rclpy")
 pytestmark = pytest.mark.ros
 
 WARMUP, WINDOW = 10.0, 30.0
-DEPARTING_SPREAD = 1.6  # a follower that leaves the track alone: runs alone spread by a factor 1.56
+DEPARTING_SPREAD = 3.2  # a follower that leaves the track alone: its runs alone spread by a factor 3.1
 BENCH = Path(__file__).resolve().parents[1] / "bench" / "robot_transparency.py"
 
 

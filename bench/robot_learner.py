@@ -28,6 +28,7 @@ from tqdm import tqdm
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from improper_ros.api.learn import make_learner  # noqa: E402
+from improper_ros.core.simplex_grid import simplex_grid  # noqa: E402
 from improper_ros.envs.diffdrive import DiffDriveConfig  # noqa: E402
 from improper_ros.envs.diffdrive_mixing import MixedFollowersEnv  # noqa: E402
 from improper_ros.experiments.benchmarks.results_file import write_results  # noqa: E402
@@ -38,7 +39,6 @@ from improper_ros.experiments.robot.learner_bench import (  # noqa: E402
     judge_laps,
     learn,
     out_of_sample_best,
-    simplex_points,
     summary,
 )
 from improper_ros.experiments.robot.learner_section import learner_lines  # noqa: E402
@@ -61,7 +61,7 @@ def bench_course(course: str, seeds: list[int], ticks: int, grid_step: float, se
         finally:
             twin.close()
 
-    points = simplex_points(m, grid_step)
+    points = simplex_grid(m, grid_step)
     alone = [judged(list(np.eye(m)[i]), 0) for i in range(m)]  # a follower alone draws nothing
     best_follower = min(alone, key=lambda r: (r["departures"], r["mean_abs_cte"]))
     table = np.zeros((len(points), len(seeds), 2))

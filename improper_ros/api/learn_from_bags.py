@@ -31,7 +31,7 @@ from tqdm import tqdm
 from improper_ros.core.baselines import FixedMixture
 from improper_ros.core.checkpoint import NotOurCheckpoint, check_replaceable, save_checkpoint
 from improper_ros.core.mixer_core import MixerCore
-from improper_ros.evaluate.candidate_grid import simplex_grid
+from improper_ros.core.simplex_grid import simplex_grid
 from improper_ros.evaluate.learn_report import report_folder_problem, write_learn_report
 from improper_ros.evaluate.logged_ticks import LogError, LoggedTicks, load_logged_ticks
 from improper_ros.evaluate.window_estimator import (

@@ -53,15 +53,10 @@ import numpy as np
 
 from improper_ros.core.checkpoint_schema import check_blocks_state
 from improper_ros.core.context_baseline import ContextBaseline
-from improper_ros.core.learner import WithoutCritic, check_fingerprint
+from improper_ros.core.learner import WithoutCritic, check_fingerprint, check_theta_init, whole_number
 from improper_ros.core.mixture import softmax
 
 UNITS = ("auto", "ticks", "episodes")
-
-
-def _whole(value: object, low: int) -> bool:
-    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating)) and \
-        float(value).is_integer() and value >= low
 
 
 @dataclass
@@ -87,12 +82,12 @@ class BlocksConfig:
         if self.unit not in UNITS:
             raise ValueError(f"unit must be one of {', '.join(UNITS)}, got {self.unit!r}")
         for name in ("turn", "turn_episodes"):
-            if not _whole(getattr(self, name), 1):
+            if not whole_number(getattr(self, name), 1):
                 raise ValueError(f"{name} must be a whole number at least 1, got {getattr(self, name)!r}")
-        if not _whole(self.turns, 2) or self.turns % 2:
+        if not whole_number(self.turns, 2) or self.turns % 2:
             raise ValueError(f"turns must be an even whole number at least 2 (as many of each sign), "
                              f"got {self.turns!r}")
-        if not _whole(self.settle, 0) or self.settle >= self.turn:
+        if not whole_number(self.settle, 0) or self.settle >= self.turn:
             raise ValueError(f"settle must be a whole number in [0, turn), got {self.settle!r}")
         for name in ("perturbation", "step_size"):
             value = getattr(self, name)
@@ -110,10 +105,7 @@ class BlocksConfig:
             raise ValueError("blocks needs at least two controllers: with one there is no direction to learn")
         if self.context:
             ContextBaseline(self.context)  # ValueError naming the fields
-        if self.theta_init is not None:
-            theta = np.asarray(self.theta_init, dtype=float)
-            if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
-                raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {self.theta_init!r}")
+        check_theta_init(self.theta_init, num_controllers)
 
 
 @dataclass

@@ -37,7 +37,6 @@ the grid's zeros; probabilities() is the mixture of the block in progress.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field, replace
@@ -47,22 +46,12 @@ import numpy as np
 
 from improper_ros.core.checkpoint_schema import check_halving_state
 from improper_ros.core.context_baseline import ContextBaseline
-from improper_ros.core.learner import WithoutCritic, check_fingerprint
+from improper_ros.core.learner import WithoutCritic, check_fingerprint, check_theta_init, whole_number
 from improper_ros.core.mixture import softmax
+from improper_ros.core.simplex_grid import simplex_grid
 
+MAX_ARMS = 10_000  # mixtures in one race: each plays at least a block, so more is a mistake in the step
 LOG_FLOOR = -30.0  # log of a grid zero: softmax of it is 1e-13 of the rest
-
-
-def _whole(value: object, low: int) -> bool:
-    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating)) and \
-        float(value).is_integer() and value >= low
-
-
-def simplex_grid(num_controllers: int, step: float) -> list[tuple[float, ...]]:
-    """Every mixture over `num_controllers` whose probabilities are multiples of `step` (1/step whole)."""
-    n = int(round(1.0 / step))
-    return [tuple(c / n for c in (*combo, n - sum(combo)))
-            for combo in itertools.product(range(n + 1), repeat=num_controllers - 1) if sum(combo) <= n]
 
 
 @dataclass
@@ -84,22 +73,20 @@ class HalvingConfig:
         step = self.grid_step
         if not (isinstance(step, (int, float)) and 0.0 < step <= 1.0 and abs(1.0 / step - round(1.0 / step)) < 1e-9):
             raise ValueError(f"grid_step must be 1/n for a whole n >= 1 (0.5, 0.25, 0.2, 0.1, ...), got {step!r}")
-        if math.comb(int(round(1.0 / step)) + num_controllers - 1, num_controllers - 1) > 10_000:
-            raise ValueError(f"grid_step {step!r} makes more than 10,000 mixtures of {num_controllers} controllers")
-        if not _whole(self.block, 1):
+        if math.comb(int(round(1.0 / step)) + num_controllers - 1, num_controllers - 1) > MAX_ARMS:
+            raise ValueError(f"grid_step {step!r} makes more than {MAX_ARMS:,} mixtures of {num_controllers} "
+                             "controllers")
+        if not whole_number(self.block, 1):
             raise ValueError(f"block must be a whole number at least 1, got {self.block!r}")
-        if not _whole(self.settle, 0) or self.settle >= self.block:
+        if not whole_number(self.settle, 0) or self.settle >= self.block:
             raise ValueError(f"settle must be a whole number in [0, block), got {self.settle!r}")
-        if not _whole(self.blocks, 1):
+        if not whole_number(self.blocks, 1):
             raise ValueError(f"blocks must be a whole number at least 1, got {self.blocks!r}")
         if not (isinstance(self.keep, (int, float)) and 0.0 < self.keep < 1.0):
             raise ValueError(f"keep must be in (0, 1), got {self.keep!r}")
         if self.context:
             ContextBaseline(self.context)  # ValueError naming the fields
-        if self.theta_init is not None:
-            theta = np.asarray(self.theta_init, dtype=float)
-            if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
-                raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {self.theta_init!r}")
+        check_theta_init(self.theta_init, num_controllers)
 
 
 @dataclass

@@ -103,6 +103,21 @@ class WithoutCritic:
         return 0.0
 
 
+def whole_number(value: object, low: int) -> bool:
+    """A whole number >= low given as a (numpy) int or float, not a bool: a learner setting that counts."""
+    return not isinstance(value, bool) and isinstance(value, (int, float, np.integer, np.floating)) and \
+        float(value).is_integer() and value >= low
+
+
+def check_theta_init(theta_init: Sequence[float] | None, num_controllers: int) -> None:
+    """ValueError unless theta_init is None or num_controllers finite numbers."""
+    if theta_init is None:
+        return
+    theta = np.asarray(theta_init, dtype=float)
+    if theta.shape != (num_controllers,) or not np.all(np.isfinite(theta)):
+        raise ValueError(f"theta_init must be {num_controllers} finite numbers, got {theta_init!r}")
+
+
 def check_fingerprint(mine: dict[str, Any], saved: dict[str, Any]) -> None:
     """ValueError naming every field of a checkpoint's fingerprint that differs from this learner's."""
     differs = [f"{key} {saved.get(key)!r} (this learner: {value!r})" for key, value in mine.items()

@@ -167,7 +167,7 @@ def five_policies(course: str, learned: np.ndarray, seed: int, grid_step: float,
     """Each follower alone, uniform, the best mixture of a grid_step grid and the learned mixture, on the twin."""
     import yaml
 
-    from improper_ros.evaluate.candidate_grid import simplex_grid
+    from improper_ros.core.simplex_grid import simplex_grid
     from improper_ros.experiments.robot.mixtures import evaluate_fixed
     from improper_ros.policies.path_followers import FollowerSpec
 

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from improper_ros.evaluate.candidate_grid import simplex_grid
+from improper_ros.core.simplex_grid import simplex_grid
 from improper_ros.experiments.generality.learner_specs import LearnerSpec
 from improper_ros.experiments.generality.runs import EVAL_OFFSET, fixed_task, learner_task, rule_task
 from improper_ros.experiments.generality.scoring import pick, summarise

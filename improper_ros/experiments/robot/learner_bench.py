@@ -11,7 +11,6 @@ grid point with the best mean there) and scored on s: out of sample.
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -57,12 +56,6 @@ def judge_laps(env: MixedFollowersEnv, probabilities: Sequence[float], seed: int
     stats = robot.stats
     return {"mean_abs_cte": stats.mean_abs_cte, "max_abs_cte": stats.max_abs_cte, "departures": stats.departures,
             "laps": len(stats.lap_times), "seconds": robot.time - began}
-
-
-def simplex_points(num_controllers: int, step: float) -> list[tuple[float, ...]]:
-    n = int(round(1.0 / step))
-    return [tuple(c / n for c in (*combo, n - sum(combo)))
-            for combo in itertools.product(range(n + 1), repeat=num_controllers - 1) if sum(combo) <= n]
 
 
 def learn(make_env: Callable[[], MixedFollowersEnv], build: Callable[[int, MixedFollowersEnv], Any], seed: int,

@@ -1,4 +1,4 @@
-"""The fixed mixtures a search scores: every probability vector whose entries are multiples of a step."""
+"""The fixed mixtures a search or a race scores: every probability vector whose entries are multiples of a step."""
 
 from __future__ import annotations
 
